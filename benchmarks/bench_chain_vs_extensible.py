@@ -5,7 +5,7 @@ elements) or the built-in scenarios hanging-chain (20 elements) and lab-balloon 
 elements) (default), 10 first-mode periods each, static strains 1e-2, 1e-3, 1e-4 (or
 ``--strains``), tolerances rtol = 1e-7, atol_position = 1e-9. Prints one table row per
 run: the solver ``simulate`` chose, its wall time, the tip-motion difference from the
-chain and the static tip offset (see tetherdyn.chain.compare_with_extensible).
+chain and the static tip offset (see tetherdyn.analysis.chain_vs_extensible.compare_with_extensible).
 ``--plot FILE`` writes the figure.
 
     .venv/bin/python benchmarks/bench_chain_vs_extensible.py [--quick] [--plot out.png]
@@ -16,14 +16,19 @@ import argparse
 import sys
 from pathlib import Path
 
-from tetherdyn.chain import compare_with_extensible
-from tetherdyn.plotting_chain import plot_extensible_comparison
+from tetherdyn.analysis.chain_vs_extensible import compare_with_extensible
+from tetherdyn.plotting.chain import plot_extensible_comparison
 from tetherdyn.scenarios.loader import load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_extensible_vs_inextensible import (STRAINS, TOLERANCES, balloon_period,  # noqa: E402
-                                             hanging_chain_case, hanging_chain_period,
-                                             tethered_balloon_case)
+from test_extensible_vs_inextensible import (  # noqa: E402
+    STRAINS,
+    TOLERANCES,
+    balloon_period,
+    hanging_chain_case,
+    hanging_chain_period,
+    tethered_balloon_case,
+)
 
 
 def cases(quick: bool) -> list:

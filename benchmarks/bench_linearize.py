@@ -22,10 +22,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import time  # noqa: E402
 
-from tetherdyn.linearize import compare, linearize  # noqa: E402
-from tetherdyn.model import build_model  # noqa: E402
+from tetherdyn.model.extensible import build_model  # noqa: E402
 from tetherdyn.scenarios.loader import load_scenario  # noqa: E402
-from tetherdyn.steady import solve_steady  # noqa: E402
+from tetherdyn.solvers.linearize import compare, linearize  # noqa: E402
+from tetherdyn.solvers.steady import solve_steady  # noqa: E402
 
 
 def best_time(func, repeat: int):

@@ -50,7 +50,7 @@ SETTLE, WINDOW = 5000.0, 600.0  # MoorDyn's settle and timed window (README sect
 
 # --------------------------------------------------------------------------- our side
 def _timed_simulate(scenario, **kw):
-    from tetherdyn.simulate import simulate
+    from tetherdyn.solvers.simulate import simulate
 
     start = time.perf_counter()
     result = simulate(scenario, **kw)
@@ -59,7 +59,7 @@ def _timed_simulate(scenario, **kw):
 
 def our_chain(L: float, N: int, rtol: float = CHAIN_RTOL) -> dict:
     """Our hanging chain: same pulse, same sampling, same frequency extraction."""
-    from tetherdyn.model import build_model
+    from tetherdyn.model.extensible import build_model
 
     scenario, s = cases.chain_scenario(L, N, OUT / "chain", rtol=rtol, atol_position=rtol)
     model = build_model(scenario)
@@ -101,8 +101,8 @@ def _top_and_anchor(model, y, t=0.0):
 def our_tether_steady(case: str, N: int, vertical: bool = False) -> dict:
     """Steady state by Newton (``solve_steady``); ``vertical``: from the straight vertical
     tether with continuation in wind speed only (the continuous-cable guess switched off)."""
-    from tetherdyn import steady
-    from tetherdyn.model import build_model
+    from tetherdyn.model.extensible import build_model
+    from tetherdyn.solvers import steady
 
     ref = cases.tether_reference(case)
     model = build_model(cases.tether_scenario(case, N, gust=False))
@@ -142,7 +142,7 @@ def warm_up() -> float:
     start = time.perf_counter()
     our_chain(2.0, 4)
     sc = cases.tether_scenario("B", 4, duration=20.0, gust_start=5.0)
-    from tetherdyn.simulate import simulate
+    from tetherdyn.solvers.simulate import simulate
 
     simulate(sc)
     return time.perf_counter() - start

@@ -32,12 +32,15 @@ from numba import njit
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import cases  # noqa: E402
-
-from tetherdyn.jacobian import (acceleration_jacobian, acceleration_jacobian_analytic,  # noqa: E402
-                                analytic_jacobian_work, band_half_width)
-from tetherdyn.model import build_model, evaluate  # noqa: E402
-from tetherdyn.simulate import simulate  # noqa: E402
-from tetherdyn.steady import solve_steady  # noqa: E402
+from tetherdyn.model.extensible import build_model, evaluate  # noqa: E402
+from tetherdyn.numerics.jacobian import (  # noqa: E402
+    acceleration_jacobian,
+    acceleration_jacobian_analytic,
+    analytic_jacobian_work,
+    band_half_width,
+)
+from tetherdyn.solvers.simulate import simulate  # noqa: E402
+from tetherdyn.solvers.steady import solve_steady  # noqa: E402
 
 ROOT = HERE.parent
 
@@ -194,7 +197,7 @@ def solver_comparison():
             y0 = y0_of(sc) if y0_of else None
             saved = None
             if solver == "radau-scipy":
-                S = importlib.import_module("tetherdyn.simulate")  # the module, not the function
+                S = importlib.import_module("tetherdyn.solvers.simulate")  # the module, not the function
                 saved = S.native_supported
                 S.native_supported = lambda model: False
             try:
@@ -230,8 +233,8 @@ def cold_start(cold=True):
             proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
             rows.append([label, f"{time.perf_counter() - start:.2f}", "ok" if proc.returncode == 0 else proc.stderr[-200:]])
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import tetherdyn.simulate"], capture_output=True)
-        rows.append(["import tetherdyn.simulate only", f"{time.perf_counter() - start:.2f}", ""])
+        subprocess.run([sys.executable, "-c", "import tetherdyn.solvers.simulate"], capture_output=True)
+        rows.append(["import tetherdyn.solvers.simulate only", f"{time.perf_counter() - start:.2f}", ""])
     print("\n4. cold start: `tetherdyn run vhatb --duration 60` in a fresh process (wall s)")
     table(["numba cache", "process wall (s)", "status"], rows)
 

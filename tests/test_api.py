@@ -29,16 +29,18 @@ for name in tetherdyn.__all__[1:]:
     assert obj.__module__ == tetherdyn._API[name], (name, obj.__module__)
 from tetherdyn import simulate, linearize, modes, load_scenario
 assert all(inspect.isfunction(f) for f in (simulate, linearize, modes, load_scenario))
-assert isinstance(importlib.import_module("tetherdyn.simulate"), types.ModuleType)
+assert isinstance(importlib.import_module("tetherdyn.solvers.simulate"), types.ModuleType)
 """
 
 _IMPORT_ORDERS = {
-    "submodules first": "import tetherdyn.simulate, tetherdyn.linearize, tetherdyn.modes\n",
+    "submodules first": "import tetherdyn.solvers.simulate, tetherdyn.solvers.linearize\n"
+                        "import tetherdyn.solvers.modes\n",
     "names, then submodules": "from tetherdyn import simulate, linearize, modes\n"
-                              "import tetherdyn.simulate, tetherdyn.linearize, tetherdyn.modes\n",
-    "from the submodules": "from tetherdyn.simulate import simulate\n"
-                           "from tetherdyn.modes import modes\n"
-                           "from tetherdyn.linearize import linearize\n",
+                              "import tetherdyn.solvers.simulate, tetherdyn.solvers.linearize\n"
+                              "import tetherdyn.solvers.modes\n",
+    "from the submodules": "from tetherdyn.solvers.simulate import simulate\n"
+                           "from tetherdyn.solvers.modes import modes\n"
+                           "from tetherdyn.solvers.linearize import linearize\n",
     "nothing first": "",
 }
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from tetherdyn.environment import ATM_CONSTANT, ATM_USSA1976, Atmosphere, air_density, ussa1976
+from tetherdyn.model.environment import atmosphere_of
 from tetherdyn.scenarios.schema import Environment
 
 R0 = 6356766.0
@@ -121,7 +122,7 @@ def test_temperature_offset_keeps_pressure():
 
 
 def test_constant_kind():
-    atm = Atmosphere.from_environment(Environment(atmosphere="constant", air_density=1.1))
+    atm = atmosphere_of(Environment(atmosphere="constant", air_density=1.1))
     z = np.array([-100.0, 0.0, 5000.0, 20000.0])
     np.testing.assert_array_equal(atm.density(z), 1.1)
     np.testing.assert_array_equal(atm.temperature(z), 288.15)
@@ -131,7 +132,7 @@ def test_constant_kind():
 
 
 def test_from_environment_and_kernel_agree():
-    atm = Atmosphere.from_environment(Environment(temperature_offset=-10.0))
+    atm = atmosphere_of(Environment(temperature_offset=-10.0))
     assert atm.params.dtype == np.float64 and atm.params.shape == (3,)
     assert atm.params[0] == ATM_USSA1976 and atm.params[2] == -10.0
     z = np.linspace(-5000.0, 40000.0, 37)

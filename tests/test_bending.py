@@ -6,8 +6,8 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from scenario_factory import STILL_AIR
-from tetherdyn.jacobian import SparseDifferentiator
-from tetherdyn.model import build_model
+from tetherdyn.model.extensible import build_model
+from tetherdyn.numerics.jacobian import SparseDifferentiator
 from tetherdyn.physics.tether import bending_forces, element_geometry
 from tetherdyn.scenarios.schema import Scenario
 
@@ -70,7 +70,7 @@ def test_cantilever_tip_deflection_matches_euler_bernoulli():
     for n_elements in (4, 10, 25):
         sc = _cantilever(n_elements)
         model = build_model(sc)
-        from tetherdyn.steady import straight_configuration
+        from tetherdyn.solvers.steady import straight_configuration
         q0 = model.pack(straight_configuration(model, stretch=0.0))[: model.n_dof]
         tip_x = model.dof[-1, 0]
         tip_force = np.zeros(model.n_dof)

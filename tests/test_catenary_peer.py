@@ -32,7 +32,7 @@ import pytest
 from scipy import optimize
 
 from tetherdyn.scenarios.schema import Scenario
-from tetherdyn.steady import steady_state
+from tetherdyn.solvers.steady import steady_state
 
 G = 9.80665
 # (x, z, L, EA, w) of MoorPy's tests/test_catenary.py, cases 3-9

@@ -11,13 +11,13 @@ import pytest
 from scipy import linalg, special
 
 from scenario_factory import hanging_chain, tethered_balloon
-from tetherdyn.chain import ChainModel, SlackLinkWarning
 from tetherdyn.cli import main
-from tetherdyn.jacobian import SparseDifferentiator
-from tetherdyn.model import build_model
+from tetherdyn.model.chain import ChainModel, SlackLinkWarning
+from tetherdyn.model.extensible import build_model
+from tetherdyn.numerics.jacobian import SparseDifferentiator
 from tetherdyn.scenarios.loader import list_builtin, load_scenario
-from tetherdyn.simulate import simulate
-from tetherdyn.steady import solve_steady
+from tetherdyn.solvers.simulate import simulate
+from tetherdyn.solvers.steady import solve_steady
 
 INEXTENSIBLE = {"model": "inextensible"}
 TIGHT = {"rtol": 1e-9, "atol_position": 1e-10}  # integration error well below the checks

@@ -16,9 +16,9 @@ from tetherdyn.io.checkpoint import checkpoint_path, read_checkpoint, scenario_d
 from tetherdyn.io.results import read_dataset
 from tetherdyn.scenarios import load_scenario
 from tetherdyn.scenarios.loader import scenario_to_toml
-from tetherdyn.simulate import simulate
+from tetherdyn.solvers.simulate import simulate
 
-sim_mod = importlib.import_module("tetherdyn.simulate")  # the module (tetherdyn.simulate is the function)
+sim_mod = importlib.import_module("tetherdyn.solvers.simulate")
 
 LAB = {"simulation.duration": 12.0, "environment.gusts[0].start": 2.0,
        "simulation.output_interval": 0.1}

@@ -157,11 +157,14 @@ def _install_fakes(monkeypatch, simulate):
     import tetherdyn.io.checkpoint  # noqa: F401  (the real package first: run imports it)
 
     written = []
-    sim_mod = types.ModuleType("tetherdyn.simulate")
-    sim_mod.simulate = simulate
+    run_mod = types.ModuleType("tetherdyn.control.run_scenario")
+    run_mod.run = lambda scenario, gain_file=None, **options: simulate(scenario, **options)
     io_mod = types.ModuleType("tetherdyn.io.results")
     io_mod.write_dataset = lambda ds, path: written.append((ds, path)) or path
-    monkeypatch.setitem(sys.modules, "tetherdyn.simulate", sim_mod)
+    sim_mod = types.ModuleType("tetherdyn.solvers.simulate")
+    sim_mod.simulate = simulate
+    monkeypatch.setitem(sys.modules, "tetherdyn.control.run_scenario", run_mod)
+    monkeypatch.setitem(sys.modules, "tetherdyn.solvers.simulate", sim_mod)
     monkeypatch.setitem(sys.modules, "tetherdyn.io.results", io_mod)
     return written
 
@@ -241,7 +244,7 @@ def test_registry_adds_a_command(monkeypatch, capsys):
 
 
 def test_command_modules_are_discovered(monkeypatch, tmp_path, capsys):
-    """A module in tetherdyn.commands registers its command without editing cli.py."""
+    """A module in tetherdyn.cli.commands registers its command without editing cli.py."""
     import types
 
     from tetherdyn import cli
@@ -254,16 +257,16 @@ def test_command_modules_are_discovered(monkeypatch, tmp_path, capsys):
         "    return 0\n",
         encoding="utf-8",
     )
-    package = types.ModuleType("tetherdyn.commands")
+    package = types.ModuleType("tetherdyn.cli.commands")
     package.__path__ = [str(tmp_path)]
-    monkeypatch.setitem(sys.modules, "tetherdyn.commands", package)
-    monkeypatch.delitem(sys.modules, "tetherdyn.commands.greet", raising=False)
+    monkeypatch.setitem(sys.modules, "tetherdyn.cli.commands", package)
+    monkeypatch.delitem(sys.modules, "tetherdyn.cli.commands.greet", raising=False)
     monkeypatch.setattr(cli, "COMMANDS", dict(cli.COMMANDS))
     try:
         assert cli.main(["greet"]) == 0
         assert capsys.readouterr().out.strip() == "greetings"
     finally:
-        sys.modules.pop("tetherdyn.commands.greet", None)
+        sys.modules.pop("tetherdyn.cli.commands.greet", None)
 
 
 # --------------------------------------------------------------------------- output paths

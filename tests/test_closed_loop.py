@@ -5,13 +5,19 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.control.closed_loop import (LqrController, ShipLimits, compare_open_closed,
-                                           controller_from_design, limited_thrust, practicality,
-                                           set_point)
+from tetherdyn.control.closed_loop import (
+    LqrController,
+    ShipLimits,
+    compare_open_closed,
+    controller_from_design,
+    limited_thrust,
+    practicality,
+    set_point,
+)
 from tetherdyn.control.lqr import design_for_scenario
-from tetherdyn.model import build_model
-from tetherdyn.simulate import simulate
-from tetherdyn.steady import solve_steady
+from tetherdyn.model.extensible import build_model
+from tetherdyn.solvers.simulate import simulate
+from tetherdyn.solvers.steady import solve_steady
 
 LIMITS = ShipLimits(max_thrust=100.0, max_speed=0.5, max_acceleration=0.1)
 

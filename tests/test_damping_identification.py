@@ -8,10 +8,15 @@ import math
 import numpy as np
 import pytest
 
+from tetherdyn.analysis.damping import (
+    analyse_decay,
+    axial_damping_from_sample_mass,
+    damping_ratio,
+    identify_damping,
+    logarithmic_decrement,
+    read_decay_csv,
+)
 from tetherdyn.cli import main
-from tetherdyn.damping_identification import (analyse_decay, axial_damping_from_sample_mass,
-                                              damping_ratio, identify_damping,
-                                              logarithmic_decrement, read_decay_csv)
 from tetherdyn.errors import ScenarioError
 
 
@@ -84,7 +89,7 @@ def test_identified_coefficients_for_a_massless_sample_with_an_end_mass():
 
 
 def test_eq_3_6_is_the_models_own_rule():
-    """BA from a damping ratio by eq. 3.6 is what tetherdyn.parameters would compute."""
+    """BA from a damping ratio by eq. 3.6 is what tetherdyn.model.parameters would compute."""
     zeta, ea, ls, m = 0.05, 1.0e5, 10.0, 3.0
     assert axial_damping_from_sample_mass(zeta, ea, ls, m) == pytest.approx(
         2.0 * zeta * math.sqrt(ea / ls * m) * ls)

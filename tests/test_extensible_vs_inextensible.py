@@ -15,8 +15,8 @@ import pytest
 from scipy import special
 
 from scenario_factory import tethered_balloon
-from tetherdyn.chain import compare_with_extensible
-from tetherdyn.plotting_chain import plot_extensible_comparison
+from tetherdyn.analysis.chain_vs_extensible import compare_with_extensible
+from tetherdyn.plotting.chain import plot_extensible_comparison
 from tetherdyn.scenarios.loader import load_scenario
 
 STRAINS = [1e-2, 1e-3, 1e-4]

@@ -9,14 +9,15 @@ integrator (DOP853, slow). Each run covers the gust and two gust durations after
 from __future__ import annotations
 
 import importlib
+
 import numpy as np
 import pytest
 
 from tetherdyn.scenarios import load_scenario
 from tetherdyn.scenarios.loader import list_builtin
-from tetherdyn.simulate import simulate
+from tetherdyn.solvers.simulate import simulate
 
-sim_mod = importlib.import_module("tetherdyn.simulate")  # the module (tetherdyn.simulate is the function)
+sim_mod = importlib.import_module("tetherdyn.solvers.simulate")
 
 TIGHT = {"simulation.rtol": 1e-9, "simulation.atol_position": 1e-9}
 TOLERANCE = 1e-3  # relative: the 0.1 % the study's conclusions need

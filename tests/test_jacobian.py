@@ -5,10 +5,13 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.jacobian import (acceleration_jacobian_analytic, analytic_jacobian_work,
-                                band_half_width)
-from tetherdyn.model import build_model
-from tetherdyn.steady import solve_steady
+from tetherdyn.model.extensible import build_model
+from tetherdyn.numerics.jacobian import (
+    acceleration_jacobian_analytic,
+    analytic_jacobian_work,
+    band_half_width,
+)
+from tetherdyn.solvers.steady import solve_steady
 
 
 def _dense(band, kb):

@@ -9,10 +9,10 @@ import pytest
 
 from scenario_factory import tethered_balloon
 from tetherdyn.cli import main
-from tetherdyn.linearize import LinearModel, compare, linearize
-from tetherdyn.model import build_model
+from tetherdyn.model.extensible import build_model
 from tetherdyn.scenarios.loader import load_scenario
-from tetherdyn.steady import solve_steady, steady_state
+from tetherdyn.solvers.linearize import LinearModel, compare, linearize
+from tetherdyn.solvers.steady import solve_steady, steady_state
 
 TOL = 1e-6
 WIND = {"profile": "uniform", "speed": 5.0}
@@ -127,7 +127,7 @@ def test_static_gain_of_a_wind_offset_equals_the_change_of_steady_state(case):
 def test_mass_matrix_times_acceleration_is_the_force():
     """At any state at rest the right-hand side's acceleration is M^-1 F: checks the M
     that both routes share, away from the equilibrium (so F is not zero)."""
-    from tetherdyn.closed_form import mass_matrix
+    from tetherdyn.numerics.tangent import mass_matrix
 
     model = build_model(windy())
     st = solve_steady(model)

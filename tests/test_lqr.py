@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import math
 import sys
+
 import numpy as np
 import pytest
 
 from tetherdyn.control.design_io import load_design, save_design
 from tetherdyn.control.lqr import design_lqr, solve_lqr
 from tetherdyn.errors import ScenarioError
-from tetherdyn.linearize import LinearModel
+from tetherdyn.solvers.linearize import LinearModel
 
 
 def toy_model(A, B, C, D, state_names, input_names, output_names, n_control) -> LinearModel:

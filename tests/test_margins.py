@@ -8,11 +8,18 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
-from tetherdyn.control.lqr import design_lqr
-from tetherdyn.linearize import LinearModel
-from tetherdyn.control.margins import (design_margins, disk_gain_range, disk_phase_margin,
-                                       input_loop, loop_at_input_margins, siso_margins, to_db)
 from test_lqr import toy_model
+from tetherdyn.control.lqr import design_lqr
+from tetherdyn.control.margins import (
+    design_margins,
+    disk_gain_range,
+    disk_phase_margin,
+    input_loop,
+    loop_at_input_margins,
+    siso_margins,
+    to_db,
+)
+from tetherdyn.solvers.linearize import LinearModel
 
 
 def test_textbook_third_order_loop():

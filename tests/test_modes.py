@@ -10,7 +10,7 @@ import pytest
 
 from scenario_factory import hanging_chain, tethered_balloon
 from tetherdyn.cli import main
-from tetherdyn.modes import modes
+from tetherdyn.solvers.modes import modes
 
 J0_ZEROS = (2.404826, 5.520078)
 LIGHT = {"length": 100.0, "elements": 20, "outer_diameter": 0.004, "wall_density": 970.0,
@@ -83,8 +83,8 @@ def test_inextensible_chain_modes_match_a_stiff_extensible_tether():
 
 
 def test_mode_and_steady_plots_are_written(tmp_path):
-    from tetherdyn.plotting_linear import plot_modes, plot_steady
-    from tetherdyn.steady import steady_state
+    from tetherdyn.plotting.linear import plot_modes, plot_steady
+    from tetherdyn.solvers.steady import steady_state
 
     sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 3.0}},
                           tether={"elements": 6, "drag_coefficient": 1.2})

@@ -15,9 +15,9 @@ import pytest
 
 from tetherdyn.errors import IntegrationError
 from tetherdyn.scenarios import load_scenario
-from tetherdyn.simulate import simulate
+from tetherdyn.solvers.simulate import simulate
 
-sim_mod = importlib.import_module("tetherdyn.simulate")  # the module (tetherdyn.simulate is the function)
+sim_mod = importlib.import_module("tetherdyn.solvers.simulate")
 
 TD = [sys.executable, "-m", "tetherdyn.cli"]
 VERTICAL = ["--duration", "1", "--no-progress", "--set", "simulation.initial=vertical"]

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from scenario_factory import hanging_chain
-from tetherdyn.jacobian import SparseDifferentiator
-from tetherdyn.model import build_model
-from tetherdyn.parameters import rotational_stiffness, sample_damping_coefficient
+from tetherdyn.model.extensible import build_model
+from tetherdyn.model.parameters import rotational_stiffness, sample_damping_coefficient
+from tetherdyn.numerics.jacobian import SparseDifferentiator
 from tetherdyn.scenarios.schema import BendingRule
-from tetherdyn.steady import solve_steady
+from tetherdyn.solvers.steady import solve_steady
 
 
 def _first_axial_mode(model, q_eq):

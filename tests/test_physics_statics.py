@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.model import build_model
-from tetherdyn.steady import solve_steady
+from tetherdyn.model.extensible import build_model
+from tetherdyn.solvers.steady import solve_steady
 
 
 def _balloon_net_lift(model, z):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tetherdyn.io import build_dataset, write_dataset
-from tetherdyn.plotting import _scale, plot_run, select_time_indices
+from tetherdyn.plotting.run import _scale, plot_run, select_time_indices
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FILES = ["shape_xz.png", "shape_yz.png", "balloon_position.png", "tension.png",
@@ -118,11 +118,11 @@ def ship_run(nt=41):
 @pytest.fixture
 def figures(monkeypatch):
     """Every Figure a plotting module saves, in order (the file is still written)."""
-    import tetherdyn.plotting as base
-    import tetherdyn.plotting_linear as linear
-    import tetherdyn.plotting_ship as ship
-    import tetherdyn.plotting_study as study
-    import tetherdyn.plotting_validation as validation
+    import tetherdyn.plotting.linear as linear
+    import tetherdyn.plotting.run as base
+    import tetherdyn.plotting.ship as ship
+    import tetherdyn.plotting.study as study
+    import tetherdyn.plotting.validation as validation
 
     saved = []
     for module in (base, linear, ship, study, validation):
@@ -176,7 +176,7 @@ def test_run_figures_read_right(tmp_path, figures):
 
 
 def test_responses_are_drawn_as_changes_in_metres_and_noise_is_not_magnified(tmp_path, figures):
-    from tetherdyn.plotting import position_floor
+    from tetherdyn.plotting.run import position_floor
 
     ds = ship_run()
     plot_run(ds, tmp_path)
@@ -196,7 +196,7 @@ def test_responses_are_drawn_as_changes_in_metres_and_noise_is_not_magnified(tmp
 
 
 def test_gust_window_is_shaded_and_ship_limits_are_drawn(tmp_path, figures):
-    from tetherdyn.plotting import gust_windows
+    from tetherdyn.plotting.run import gust_windows
 
     ds = ship_run()
     assert gust_windows(ds) == [(2.0, 5.0)]
@@ -237,7 +237,7 @@ def _profile():
 
 
 def test_study_figures_read_right(tmp_path, figures):
-    import tetherdyn.plotting_study as P
+    import tetherdyn.plotting.study as P
 
     P.plot_stress_profile(_profile(), 3.0, tmp_path / "a.png")
     required = [line for line in figures[-1].axes[1].lines if line.get_transform() != figures[-1].axes[1].transData]  # noqa: E501
@@ -269,8 +269,8 @@ def test_study_figures_read_right(tmp_path, figures):
 def test_decay_envelope_is_drawn_at_full_size(tmp_path, figures):
     """The envelope through the crests: at each crest used it equals the crest's distance
     from the mean (the old figure drew half of it)."""
-    from tetherdyn.damping_identification import analyse_decay
-    from tetherdyn.plotting_validation import decay_envelope, plot_decay_record
+    from tetherdyn.analysis.damping import analyse_decay
+    from tetherdyn.plotting.validation import decay_envelope, plot_decay_record
 
     t = np.linspace(0.0, 20.0, 4001)
     x = 0.1 + 2e-3 * np.exp(-0.05 * 2 * np.pi * t) * np.cos(2 * np.pi * t)
@@ -284,9 +284,9 @@ def test_decay_envelope_is_drawn_at_full_size(tmp_path, figures):
 
 def test_steady_and_mode_figures_read_right(tmp_path, figures):
     from scenario_factory import tethered_balloon
-    from tetherdyn.modes import modes
-    from tetherdyn.plotting_linear import plot_modes, plot_steady
-    from tetherdyn.steady import steady_state
+    from tetherdyn.plotting.linear import plot_modes, plot_steady
+    from tetherdyn.solvers.modes import modes
+    from tetherdyn.solvers.steady import steady_state
 
     sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 3.0}},
                           tether={"elements": 6, "drag_coefficient": 1.2})

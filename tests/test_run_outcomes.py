@@ -5,17 +5,18 @@ any steady solve)."""
 from __future__ import annotations
 
 import importlib
+
 import numpy as np
 import pytest
 
 from tetherdyn.cli import main
 from tetherdyn.errors import ScenarioError
 from tetherdyn.io.results import read_dataset
-from tetherdyn.lift import lift_balance
+from tetherdyn.model.lift import lift_balance
 from tetherdyn.scenarios import load_scenario
-from tetherdyn.simulate import simulate
+from tetherdyn.solvers.simulate import simulate
 
-sim_mod = importlib.import_module("tetherdyn.simulate")  # the module (tetherdyn.simulate is the function)
+sim_mod = importlib.import_module("tetherdyn.solvers.simulate")
 
 
 def _lab(**overrides):

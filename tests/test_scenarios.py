@@ -369,9 +369,9 @@ def test_syntax_errors_do_not_echo_the_file(tmp_path):
     (lambda: load_scenario("lab-balloon", {"tether..length": 1.0}), ScenarioError, "not a dotted key"),
     (lambda: load_scenario("a\x00b"), ScenarioError, "NUL"),
     (lambda: loads_scenario(b"name = 'x'"), TypeError, "text must be a str"),
-    (lambda: __import__("tetherdyn.steady", fromlist=["steady_state"]).steady_state(42), TypeError,
+    (lambda: __import__("tetherdyn.solvers.steady", fromlist=["steady_state"]).steady_state(42), TypeError,
      "source must be"),
-    (lambda: __import__("tetherdyn.linearize", fromlist=["linearize"]).linearize([1, 2]), TypeError,
+    (lambda: __import__("tetherdyn.solvers.linearize", fromlist=["linearize"]).linearize([1, 2]), TypeError,
      "source must be"),
     (lambda: __import__("tetherdyn").simulate(42), TypeError, "source must be"),
 ])

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.model import build_model
-from tetherdyn.simulate import simulate
-from tetherdyn.steady import solve_steady
+from tetherdyn.model.extensible import build_model
+from tetherdyn.solvers.simulate import simulate
+from tetherdyn.solvers.steady import solve_steady
 
 # a ship far heavier and more damped than the 100 m tether and its 6 m balloon (~110 kg with
 # the added mass), so that their pull is a small perturbation of the coast-down

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.model import build_model
+from tetherdyn.model.extensible import build_model
 from tetherdyn.scenarios.schema import PowerLawWind
-from tetherdyn.shooting import convergence_study, solve_cable
+from tetherdyn.solvers.shooting import convergence_study, solve_cable
 
 
 def _lift(sc, model):

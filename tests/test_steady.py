@@ -8,14 +8,20 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn import steady
 from tetherdyn.cli import main
-from tetherdyn.equilibrium import newton
-from tetherdyn.model import build_model
+from tetherdyn.model.extensible import build_model
+from tetherdyn.numerics.equilibrium import newton
 from tetherdyn.scenarios.loader import load_scenario
-from tetherdyn.shooting import solve_cable
-from tetherdyn.steady import (SteadyStateReport, length_for_altitude, solve_steady,
-                              steady_state, straight_configuration, with_length)
+from tetherdyn.solvers import steady
+from tetherdyn.solvers.shooting import solve_cable
+from tetherdyn.solvers.steady import (
+    SteadyStateReport,
+    length_for_altitude,
+    solve_steady,
+    steady_state,
+    straight_configuration,
+    with_length,
+)
 
 WIND = {"profile": "uniform", "speed": 5.0}
 DRAG = {"tether": {"drag_coefficient": 1.2, "elements": 8}, "balloon": {"drag_coefficient": 0.4}}

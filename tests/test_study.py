@@ -18,8 +18,7 @@ import time
 import numpy as np
 import pytest
 
-from tetherdyn.physics.stresses import (bore_pressure, hoop_stress, lame_hoop_factor,
-                                        safety_factor, von_mises)
+from tetherdyn.physics.stresses import bore_pressure, hoop_stress, lame_hoop_factor, safety_factor, von_mises
 from tetherdyn.study import cases
 from tetherdyn.study.metrics import reduction
 

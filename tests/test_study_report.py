@@ -78,7 +78,7 @@ def test_prose_numbers_come_from_the_scenario():
 
 
 def test_design_wind_peak_is_read_from_the_wind_profile():
-    from tetherdyn.model import build_model
+    from tetherdyn.model.extensible import build_model
 
     sc = load_scenario("vhatb-ship", {"tether.elements": 4})
     f = content.scenario_facts(sc, build_model(sc).wind_field)
@@ -188,7 +188,7 @@ def test_settling_flags_a_ship_still_drifting_and_a_growing_response():
 
 # --------------------------------------------------------------------------- modes tables
 def test_mode_tables_put_real_poles_apart_and_hide_round_off_damping():
-    from tetherdyn.modes import ModeSet, mode_tables
+    from tetherdyn.solvers.modes import ModeSet, mode_tables
 
     lam = np.array([0.0 + 0.0j, -0.0035 + 0.0j, 1e-17 + 0.3j, -0.01 + 0.5j])
     frac = np.array([[1, 0, 0], [1, 0, 0], [0, 0, 1], [0, 1, 0]], float)
@@ -212,7 +212,7 @@ def test_mode_classification_of_a_balloon_on_a_light_tether():
     2 pi sqrt(M L / F)) and the bounce (axial, period 2 pi sqrt(L M / EA)); every damping ratio
     is round-off."""
     from scenario_factory import tethered_balloon
-    from tetherdyn.modes import mode_tables, modes
+    from tetherdyn.solvers.modes import mode_tables, modes
 
     light = {"outer_diameter": 0.004, "wall_density": 970.0, "youngs_modulus": 1.0e11, "elements": 6}
     sc = tethered_balloon(tether=light)
@@ -237,7 +237,7 @@ def test_report_has_contents_anchors_and_zoomable_figures(tmp_path):
     from tetherdyn.study.report import anchor, write_report
 
     png = tmp_path / "f.png"
-    from tetherdyn.plotting_study import plot_reductions
+    from tetherdyn.plotting.study import plot_reductions
 
     plot_reductions([{"label": "a", "altitude_reduction_pct": 50.0, "stress_reduction_pct": 40.0}],
                     {"in-plane": 65.0}, png)

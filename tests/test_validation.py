@@ -9,8 +9,15 @@ import numpy as np
 import pytest
 
 from tetherdyn.cli import main
-from tetherdyn.validation import (CaseResult, CaseUnavailable, Check, ValidationCase, cases,
-                                  run_case, run_cases)
+from tetherdyn.validation import (
+    CaseResult,
+    CaseUnavailable,
+    Check,
+    ValidationCase,
+    cases,
+    run_case,
+    run_cases,
+)
 from tetherdyn.validation import chain as chain_cases
 from tetherdyn.validation.report import BEGIN, END, update_markdown
 

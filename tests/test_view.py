@@ -13,7 +13,7 @@ import pytest
 from test_plotting import ship_run
 from tetherdyn.cli import main
 from tetherdyn.io import write_dataset
-from tetherdyn.view import view_data, write_view
+from tetherdyn.plotting.view3d import view_data, write_view
 
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 
@@ -106,7 +106,7 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
 
 
 def test_report_page_renders_with_contents_figures_and_view(browser, tmp_path):
-    from tetherdyn.plotting import plot_run
+    from tetherdyn.plotting.run import plot_run
     from tetherdyn.study.report import anchor, write_report
 
     run = write_dataset(ship_run(nt=21), tmp_path / "run.nc")

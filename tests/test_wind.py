@@ -7,12 +7,12 @@ import pytest
 from tetherdyn.environment import (
     WIND_POWER,
     WIND_TABLE,
-    WindField,
     builtin_wind_tables,
     steady_wind,
     wind_acceleration,
     wind_velocity,
 )
+from tetherdyn.model.environment import wind_field_of
 from tetherdyn.scenarios.schema import Environment, Gust, PowerLawWind, TableWind, UniformWind
 
 # vhatb-facts §4 synthetic stand-in (km, m/s), extended to 30 km with 12 m/s.
@@ -22,11 +22,11 @@ DESIGN_SPEED = np.array([10, 12, 25, 45, 50, 40, 25, 12, 5, 6, 10, 12], dtype=fl
 
 def table_field(file, **env):
     table = TableWind(profile="table", file=file)
-    return WindField.from_environment(Environment(wind=table, **env))
+    return wind_field_of(Environment(wind=table, **env))
 
 
 def gust_field(**gust):
-    return WindField.from_environment(Environment(gusts=[Gust(**gust)]))
+    return wind_field_of(Environment(gusts=[Gust(**gust)]))
 
 
 def write_csv(tmp_path, text, name="w.csv"):
@@ -71,7 +71,7 @@ def test_veering_table_direction_and_speed():
 
 
 def test_uniform_wind_direction():
-    wind = WindField.from_environment(
+    wind = wind_field_of(
         Environment(wind=UniformWind(profile="uniform", speed=8.0, direction_deg=30.0))
     )
     assert wind.spec[0] == WIND_TABLE and wind.table.shape == (1, 3)
@@ -80,7 +80,7 @@ def test_uniform_wind_direction():
 
 
 def test_power_law():
-    wind = WindField.from_environment(
+    wind = wind_field_of(
         Environment(wind=PowerLawWind(profile="power", reference_speed=12.0,
                                       reference_altitude=50.0, exponent=0.2, direction_deg=-90.0))
     )
@@ -124,8 +124,8 @@ def test_rotation_symmetry(tmp_path):
         gusts=[Gust(axis="y", amplitude=4.0, start=1.0, duration=20.0)],
     )
     write_csv(tmp_path, "\n".join(rows) + "\n", "turned.csv")
-    turned = WindField.from_environment(turned_env, base_dir=tmp_path)
-    plain = WindField.from_environment(
+    turned = wind_field_of(turned_env, base_dir=tmp_path)
+    plain = wind_field_of(
         Environment(wind=TableWind(profile="table", file="vhatb-veering"),
                     gusts=[Gust(axis="x", amplitude=4.0, start=1.0, duration=20.0)])
     )
@@ -199,7 +199,7 @@ def test_acceleration_matches_finite_difference():
         Gust(shape="step", axis="y", amplitude=-2.0, start=1.0, duration=15.0),
         Gust(shape="ramp", axis="z", amplitude=1.5, start=0.0, duration=30.0, altitude=[0.0, 1e4]),
     ]
-    wind = WindField.from_environment(
+    wind = wind_field_of(
         Environment(wind=TableWind(profile="table", file="vhatb-veering"), gusts=gusts)
     )
     out = np.empty(3)
@@ -218,7 +218,7 @@ def test_acceleration_matches_finite_difference():
 def test_vectorised_methods_equal_kernels():
     gusts = [Gust(amplitude=4.0, start=2.0, duration=10.0, altitude=[1e3, 5e3], taper=500.0),
              Gust(shape="ramp", axis="y", amplitude=1.0, start=0.0, duration=8.0)]
-    wind = WindField.from_environment(
+    wind = wind_field_of(
         Environment(wind=TableWind(profile="table", file="vhatb-veering"), gusts=gusts,
                     wind_scale=1.3)
     )
@@ -245,7 +245,7 @@ def test_builtin_tables_listed():
 def test_csv_relative_to_base_dir_optional_direction_and_comments(tmp_path):
     write_csv(tmp_path, "# a comment\naltitude_m, speed_m_s\n\n0,1\n  # another\n100,3\n")
     env = Environment(wind=TableWind(profile="table", file="w.csv"))
-    wind = WindField.from_environment(env, base_dir=tmp_path)
+    wind = wind_field_of(env, base_dir=tmp_path)
     np.testing.assert_allclose(wind.table, [[0, 1, 0], [100, 3, 0]])
     np.testing.assert_allclose(wind.steady([50.0])[0], [2.0, 0.0, 0.0])
 
@@ -282,5 +282,5 @@ def test_csv_errors(tmp_path, text, message):
     write_csv(tmp_path, text, "bad.csv")
     env = Environment(wind=TableWind(profile="table", file="bad.csv"))
     with pytest.raises(ValueError, match=message) as error:
-        WindField.from_environment(env, base_dir=tmp_path)
+        wind_field_of(env, base_dir=tmp_path)
     assert "bad.csv" in str(error.value)

@@ -5,26 +5,22 @@ The public API mirrors the command line::
     from tetherdyn import load_scenario, simulate, steady_state, linearize, modes, design_lqr
     scenario = load_scenario("vhatb", {"simulation.duration": 600.0})
     result = simulate(scenario)            # result.dataset is an xarray Dataset
+    result = run("vhatb-ship")             # closed loop: builds the scenario's controller
     report = steady_state(scenario)        # equilibrium under the steady wind
     linear = linearize(scenario)           # M, C, K and A, B, C, D about it
 
 Names are imported on first use, so that ``import tetherdyn`` (and the CLI's start-up)
 does not pay for numba, xarray or sympy.
 
-Three public functions share their name with the submodule that defines them
-(``simulate``, ``linearize``, ``modes``). Importing a submodule makes the import system
-bind it as an attribute of the package, which would hide the function from then on; the
-package's module class keeps every public name bound to its function or class instead, so
-``tetherdyn.simulate`` is the function whatever was imported first. The submodule itself
-is ``importlib.import_module("tetherdyn.simulate")`` (or ``from tetherdyn.simulate import
-...``); ``import tetherdyn.simulate as m`` gives the function too, as Python resolves it
-through the package attribute.
+The package is layered (docs/architecture.md): ``physics`` and ``environment`` (forces and
+the air), ``scenarios`` (the input schema), ``model`` (assembly), ``numerics`` (Jacobians,
+tangent matrices, Newton), ``io``, ``solvers`` (simulate, steady, linearize, modes),
+the analyses (``control``, ``analysis``, ``validation``, ``study``, ``energy``) and the
+interfaces (``plotting``, ``cli``). A module imports only from its own layer or below.
 """
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 from typing import Any
 
 __version__ = "0.1.0"
@@ -33,14 +29,15 @@ _API = {
     "load_scenario": "tetherdyn.scenarios.loader",
     "scenario_to_toml": "tetherdyn.scenarios.loader",
     "Scenario": "tetherdyn.scenarios.schema",
-    "build_model": "tetherdyn.model",
-    "simulate": "tetherdyn.simulate",
-    "solve_steady": "tetherdyn.steady",
-    "steady_state": "tetherdyn.steady",
-    "length_for_altitude": "tetherdyn.steady",
-    "linearize": "tetherdyn.linearize",
-    "LinearModel": "tetherdyn.linearize",
-    "modes": "tetherdyn.modes",
+    "build_model": "tetherdyn.model.extensible",
+    "simulate": "tetherdyn.solvers.simulate",
+    "run": "tetherdyn.control.run_scenario",
+    "solve_steady": "tetherdyn.solvers.steady",
+    "steady_state": "tetherdyn.solvers.steady",
+    "length_for_altitude": "tetherdyn.solvers.steady",
+    "linearize": "tetherdyn.solvers.linearize",
+    "LinearModel": "tetherdyn.solvers.linearize",
+    "modes": "tetherdyn.solvers.modes",
     "design_lqr": "tetherdyn.control.lqr",
     "read_dataset": "tetherdyn.io.results",
     "write_dataset": "tetherdyn.io.results",
@@ -49,23 +46,14 @@ _API = {
 __all__ = ["__version__", *_API]
 
 
-class _Package(types.ModuleType):
-    """The package's module type: a submodule never replaces a public name of the same name."""
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        if name in _API and isinstance(value, types.ModuleType):
-            return  # the import system binding tetherdyn.<submodule>; sys.modules keeps it
-        super().__setattr__(name, value)
-
-    def __getattr__(self, name: str) -> Any:  # called only for names not bound yet
-        if name not in _API:
-            raise AttributeError(f"module 'tetherdyn' has no attribute {name!r}")
-        value = getattr(importlib.import_module(_API[name]), name)
-        super().__setattr__(name, value)
-        return value
-
-    def __dir__(self) -> list[str]:
-        return sorted({*super().__dir__(), *_API})
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use (PEP 562)."""
+    if name not in _API:
+        raise AttributeError(f"module 'tetherdyn' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_API[name]), name)
+    globals()[name] = value
+    return value
 
 
-sys.modules[__name__].__class__ = _Package
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_API})

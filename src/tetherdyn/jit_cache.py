@@ -19,9 +19,9 @@ from numba.core import event
 
 # The kernels at the top of the main paths (module, name): each one's cached code holds
 # the kernels it calls, so these tell whether a path compiles.
-MODEL_KERNELS = (("tetherdyn.model", "evaluate"),
-                 ("tetherdyn.jacobian", "acceleration_jacobian_analytic"))
-RUN_KERNELS = (*MODEL_KERNELS, ("tetherdyn.simulate", "native_advance"))
+MODEL_KERNELS = (("tetherdyn.model.extensible", "evaluate"),
+                 ("tetherdyn.numerics.jacobian", "acceleration_jacobian_analytic"))
+RUN_KERNELS = (*MODEL_KERNELS, ("tetherdyn.solvers.simulate", "native_advance"))
 CHAIN_KERNELS = (("tetherdyn.physics.chain", "link_tensions"),)
 COMPILE_ESTIMATE = "45-100 s on 2 cores"  # measured with an empty cache (docs/performance.md)
 

@@ -51,7 +51,7 @@ def test_blocks_equal_central_differences(wind, atmosphere, props):
         assert_close(-0.25 * du, ref_v)
     else:
         assert np.all(du == 0.0) and np.max(np.abs(ref_v)) == 0.0
-    if atmosphere.kind.value == "constant" and props.cd_normal == 0:
+    if atmosphere.kind == "constant" and props.cd_normal == 0:
         assert np.max(np.abs(ref_r)) == 0.0 and np.all(mine_r == 0.0)
     else:
         assert_close(mine_r, ref_r, 1e-5)

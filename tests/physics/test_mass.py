@@ -4,8 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tetherdyn.physics.mass import (mass_blocks, node_acceleration, node_mass_entries,
-                                    node_mass_inverse)
+from tetherdyn.physics.mass import mass_blocks, node_acceleration, node_mass_entries, node_mass_inverse
 
 
 def _unit(x):

@@ -12,6 +12,6 @@
 """
 from __future__ import annotations
 
-from .lqr import LqrDesign, design_for_scenario, design_lqr
+from tetherdyn.control.lqr import LqrDesign, design_for_scenario, design_lqr
 
 __all__ = ["LqrDesign", "design_lqr", "design_for_scenario"]

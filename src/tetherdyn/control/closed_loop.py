@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ScenarioError
+from tetherdyn.errors import ScenarioError
 
 AXES = "xyz"
 
@@ -193,11 +193,11 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
     ``[control].gain_file``, relative to the scenario's folder), else one designed now
     from ``[control.weights]``; the set point is the scenario's own steady state (x0, u0),
     the interval ``[control].interval``."""
-    from ..model import _resolve_file, build_model  # noqa: PLC0415
-    from ..scenarios.schema import Control  # noqa: PLC0415
-    from ..steady import solve_steady  # noqa: PLC0415
-    from .design_io import check_fits, load_design  # noqa: PLC0415
-    from .lqr import design_for_scenario  # noqa: PLC0415
+    from tetherdyn.control.design_io import check_fits, load_design  # noqa: PLC0415
+    from tetherdyn.control.lqr import design_for_scenario  # noqa: PLC0415
+    from tetherdyn.model.extensible import _resolve_file, build_model  # noqa: PLC0415
+    from tetherdyn.scenarios.schema import Control  # noqa: PLC0415
+    from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
 
     if scenario.base.ship is None:
         raise ScenarioError(f"a controller needs base.kind = 'ship', not '{scenario.base.kind.value}'")
@@ -231,10 +231,10 @@ def compare_open_closed(scenario, design, *, interval: float = 1.0, steady=None)
     Returns per loop the critical parameters and the ship's practicality figures, the
     datasets, and the reductions [%] (see :mod:`tetherdyn.control.performance`).
     """
-    from ..model import build_model  # noqa: PLC0415
-    from ..simulate import simulate  # noqa: PLC0415
-    from ..steady import solve_steady  # noqa: PLC0415
-    from .performance import critical_parameters, reductions  # noqa: PLC0415
+    from tetherdyn.control.performance import critical_parameters, reductions  # noqa: PLC0415
+    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.solvers.simulate import simulate  # noqa: PLC0415
+    from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
 
     limits = ShipLimits.from_scenario(scenario)
     st = steady if steady is not None else solve_steady(build_model(scenario))

@@ -13,17 +13,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ScenarioError
-from .lqr import LqrDesign
-
-FILE_KIND = "tetherdyn LQR design"
+from tetherdyn.control.lqr import LqrDesign
+from tetherdyn.errors import ScenarioError
+from tetherdyn.scenarios.gain_file import FILE_KIND, design_problem
 
 
 def design_dataset(design: LqrDesign, scenario_toml: str = ""):
     """The design as an xarray Dataset (see the module docstring)."""
     import xarray as xr  # noqa: PLC0415
 
-    from .. import __version__  # noqa: PLC0415
+    from tetherdyn import __version__  # noqa: PLC0415
 
     def var(dims, values, units, long_name):
         return (dims, np.asarray(values, float), {"units": units, "long_name": long_name})
@@ -53,55 +52,9 @@ def design_dataset(design: LqrDesign, scenario_toml: str = ""):
 
 def save_design(design: LqrDesign, path, scenario_toml: str = "") -> Path:
     """Write ``design`` to netCDF at ``path`` atomically; returns the path."""
-    from ..io.results import write_dataset  # noqa: PLC0415
+    from tetherdyn.io.results import write_dataset  # noqa: PLC0415
 
     return write_dataset(design_dataset(design, scenario_toml), path)
-
-
-DESIGN_VARIABLES = {  # name: dimensions
-    "K": ("control", "state"), "S": ("state", "state_in"), "x0": ("state",), "u0": ("control",),
-    "pole_real": ("pole",), "pole_imag": ("pole",), "open_pole_real": ("pole",),
-    "open_pole_imag": ("pole",), "cost_weight": ("cost_output",), "thrust_weight": ("control",),
-}
-DESIGN_ATTRS = ("weights", "scenario_name", "solver")
-
-
-def design_problem(path) -> str | None:
-    """What makes ``path`` unusable as a design file (missing, not netCDF, not a design, a
-    variable or attribute missing or of the wrong shape, a non-finite gain), or None.
-    Names the file and the variable, never the file's contents."""
-    import xarray as xr  # noqa: PLC0415
-
-    path = Path(path)
-    if not path.is_file():
-        return f"{path}: No such file or directory" if not path.is_dir() else f"{path} is a folder"
-    try:
-        ds = xr.open_dataset(path, engine="netcdf4")
-    except Exception:  # noqa: BLE001 (any reader failure means: not a usable netCDF file)
-        return f"{path} is not a readable netCDF file"
-    with ds:
-        if ds.attrs.get("kind") != FILE_KIND:
-            return (f"{path} is not a tetherdyn LQR design "
-                    "(write one with `tetherdyn control SCENARIO --out K.nc`)")
-        for name, dims in DESIGN_VARIABLES.items():
-            if name not in ds.variables:
-                return f"{path} has no variable {name!r}"
-            if ds[name].dims != dims:
-                return f"{path}: variable {name!r} must have dimensions {dims}"
-        missing = [a for a in DESIGN_ATTRS if not isinstance(ds.attrs.get(a), str)]
-        if missing:
-            return f"{path} lacks the attribute {missing[0]!r}"
-        try:
-            json.loads(ds.attrs["weights"])
-            json.loads(ds.attrs.get("info", "{}"))
-            values = [np.asarray(ds[name].values, dtype=float) for name in ("K", "x0", "u0")]
-        except Exception:  # noqa: BLE001 (truncated data, text where numbers belong)
-            return f"{path}: the gain, set point or attributes cannot be read"
-    if ds.sizes.get("control", 0) == 0 or ds.sizes.get("state", 0) == 0:
-        return f"{path}: the gain K is empty"
-    if not all(np.all(np.isfinite(v)) for v in values):
-        return f"{path}: the gain K or the set point holds NaN or infinite values"
-    return None
 
 
 def load_design(path) -> tuple[LqrDesign, str]:
@@ -110,7 +63,7 @@ def load_design(path) -> tuple[LqrDesign, str]:
     Raises :class:`ScenarioError` when the file is missing or is not a usable design file
     (:func:`design_problem`).
     """
-    from ..io.results import read_dataset  # noqa: PLC0415
+    from tetherdyn.io.results import read_dataset  # noqa: PLC0415
 
     problem = design_problem(path)
     if problem:

@@ -11,7 +11,7 @@ Q = C_z^T W_z C_z, N = C_z^T W_z D_z, R = D_z^T W_z D_z + R_u, and the gain
 K = R^-1 (B^T S + N^T) comes from the algebraic Riccati equation
 A^T S + S A - (S B + N) R^-1 (B^T S + N^T) + Q = 0. The law is du = -K dx.
 
-The linear model is duck-typed on the contract of :mod:`tetherdyn.linearize`:
+The linear model is duck-typed on the contract of :mod:`tetherdyn.solvers.linearize`:
 ``A, B, C, D, state_names, input_names, output_names, n_control, x0``, and
 ``u0`` (the steady thrust holding the ship) when it has one.
 """
@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from ..errors import ScenarioError
-from ..scenarios.schema import ControlWeights
+from tetherdyn.errors import ScenarioError
+from tetherdyn.scenarios.schema import ControlWeights
 
 # cost output -> (field of ControlWeights giving its allowed size, state used when the linear
 # model has no output of that name); "lean_y" is the difference of two outputs (LEAN)
@@ -269,7 +269,7 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
                         linear_model=None):
     """(linear model, LqrDesign) of a ship-based scenario.
 
-    The linear model comes from :func:`tetherdyn.linearize.linearize` (closed form for the
+    The linear model comes from :func:`tetherdyn.solvers.linearize.linearize` (closed form for the
     extensible tether, numerical otherwise) unless given; the weights default to the
     scenario's ``[control.weights]`` (or the schema's defaults), the thrust allowance to
     ``base.ship.max_thrust``.
@@ -285,10 +285,10 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
 
 def linear_model_of(scenario):
     """The linear model of ``scenario`` about its steady state: closed form for the
-    extensible tether, numerical otherwise (:func:`tetherdyn.linearize.linearize`)."""
-    from ..linearize import linearize  # noqa: PLC0415
-    from ..model import build_model  # noqa: PLC0415
-    from ..steady import has_closed_form  # noqa: PLC0415
+    extensible tether, numerical otherwise (:func:`tetherdyn.solvers.linearize.linearize`)."""
+    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
+    from tetherdyn.solvers.steady import has_closed_form  # noqa: PLC0415
 
     model = build_model(scenario)
     return linearize(model, "closed-form" if has_closed_form(model) else "numerical")

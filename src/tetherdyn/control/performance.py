@@ -29,7 +29,7 @@ CHANNEL = {"in-plane": "wind_x_jet", "out-of-plane": "wind_y_jet"}
 def gust_scenario(scenario, case: str, *, duration: float, start: float = GUST_START):
     """Copy of ``scenario`` with only the ``case`` gust (starting at ``start`` s) and
     ``simulation.duration = duration`` s."""
-    from ..scenarios.schema import Gust  # noqa: PLC0415
+    from tetherdyn.scenarios.schema import Gust  # noqa: PLC0415
 
     sc = scenario.model_copy(deep=True)
     sc.environment.gusts = [Gust(axis=CASES[case], start=start, **GUST)]
@@ -95,7 +95,7 @@ def linear_gust_response(lm, K: np.ndarray, case: str, plant: SampledPlant,
     even in it, hence zero to first order: the lean is their linear proxy) and the ship's
     peak displacement [m], speed [m/s] and thrust change [N] (no saturation). The measured
     deviation is dx = x + [0; M^-1 B_wdot] dw (the state definition of
-    :mod:`tetherdyn.linearize`).
+    :mod:`tetherdyn.solvers.linearize`).
     """
     nc = lm.n_control
     nd = len(lm.state_names) // 2
@@ -149,7 +149,7 @@ def disturbance_system(lm, K: np.ndarray, channels: list[str], outputs: list[str
     """
     import control  # noqa: PLC0415
 
-    from .lqr import cost_matrices  # noqa: PLC0415
+    from tetherdyn.control.lqr import cost_matrices  # noqa: PLC0415
 
     nc = lm.n_control
     nd = len(lm.state_names) // 2

@@ -16,7 +16,11 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import ScenarioError
+from tetherdyn.control.closed_loop import compare_open_closed
+from tetherdyn.control.lqr import linear_model_of
+from tetherdyn.control.performance import CASES as GUST_CASES
+from tetherdyn.control.performance import gust_scenario
+from tetherdyn.errors import ScenarioError
 
 # (label, parameter, values): "scale" multiplies the nominal value, "set" replaces it
 CASES: list[tuple[str, str, str, list[float]]] = [
@@ -34,7 +38,7 @@ def off_nominal(scenario, parameter: str, mode: str, value: float):
     ``balloon_mass`` scales the balloon's total mass (envelope + payload + gas) by changing
     the envelope's mass, so the lift gas (and the buoyancy) stays the same.
     """
-    from ..model import build_model  # noqa: PLC0415
+    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
 
     sc = scenario.model_copy(deep=True)
     sc._source_dir = scenario.source_dir
@@ -55,9 +59,9 @@ def off_nominal(scenario, parameter: str, mode: str, value: float):
 
 def evaluate_plant(lm, design, interval: float) -> dict:
     """Stability, sampled stability, disk margin and linear gust performance of ``design`` on ``lm``."""
-    from .lqr import closed_loop_matrix  # noqa: PLC0415
-    from .margins import multiloop_disk_margin  # noqa: PLC0415
-    from .performance import SampledPlant, linear_gust_table  # noqa: PLC0415
+    from tetherdyn.control.lqr import closed_loop_matrix  # noqa: PLC0415
+    from tetherdyn.control.margins import multiloop_disk_margin  # noqa: PLC0415
+    from tetherdyn.control.performance import SampledPlant, linear_gust_table  # noqa: PLC0415
 
     if list(lm.state_names) != list(design.state_names):
         raise ScenarioError("the off-nominal plant's states differ from the design's "
@@ -77,9 +81,6 @@ def robustness_table(scenario, design, *, interval: float = 1.0, nonlinear: bool
     (plus ``nonlinear`` gust comparisons when asked). ``progress(text)``, if given, is
     called as each plant (and each of its nonlinear gust runs) starts."""
     report = progress or (lambda text: None)
-    from .closed_loop import compare_open_closed  # noqa: PLC0415
-    from .lqr import linear_model_of  # noqa: PLC0415
-    from .performance import CASES as GUST_CASES, gust_scenario  # noqa: PLC0415
 
     plants = [("nominal", None, None, 1.0)] + [(label, p, mode, v) for label, p, mode, vals in cases
                                                for v in vals]

@@ -18,8 +18,8 @@ SWEEPS: dict[str, list[float]] = {
 
 def design_row(lm, design, interval: float) -> dict:
     """Figures of one design on the linear model ``lm`` (see the module docstring)."""
-    from .margins import design_margins  # noqa: PLC0415
-    from .performance import SampledPlant, linear_gust_table  # noqa: PLC0415
+    from tetherdyn.control.margins import design_margins  # noqa: PLC0415
+    from tetherdyn.control.performance import SampledPlant, linear_gust_table  # noqa: PLC0415
 
     plant = SampledPlant.from_linear_model(lm, interval)
     margins = design_margins(lm, design)
@@ -41,7 +41,7 @@ def design_row(lm, design, interval: float) -> dict:
 def tradeoff_table(lm, base_weights, *, max_thrust: float, interval: float = 1.0,
                    sweeps: dict[str, list[float]] = SWEEPS) -> list[dict]:
     """One row per (weight, value) of ``sweeps``, the others at ``base_weights``."""
-    from .lqr import design_lqr, resolve_weights  # noqa: PLC0415
+    from tetherdyn.control.lqr import design_lqr, resolve_weights  # noqa: PLC0415
 
     base = resolve_weights(base_weights).model_dump()
     rows = []

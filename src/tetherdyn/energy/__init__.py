@@ -1,7 +1,7 @@
 """The energy method: both tether models derived again by Lagrange's equations (sympy).
 
 An independent route to the equations of motion of the Newtonian code in
-:mod:`tetherdyn.model` and :mod:`tetherdyn.chain`, for small element counts, with
+:mod:`tetherdyn.model.extensible` and :mod:`tetherdyn.model.chain`, for small element counts, with
 a balloon at the top and the base fixed at the origin (docs/energy-method.md)::
 
     system = lagrangian_system("chain", 3)
@@ -20,8 +20,8 @@ from typing import Callable
 
 import numpy as np
 
-from .cache import load
-from .derive import PARAMETERS
+from tetherdyn.energy.cache import load
+from tetherdyn.energy.derive import PARAMETERS
 
 __all__ = ["PARAMETERS", "LagrangianSystem", "lagrangian_system"]
 

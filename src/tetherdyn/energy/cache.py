@@ -30,7 +30,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from . import derive
+from tetherdyn.energy import derive
 
 SYSTEMS = {"chain": derive.chain_system, "extensible": derive.extensible_system}
 

@@ -2,14 +2,14 @@
 
 Python classes for setting up and inspecting, numba kernels for the right-hand side.
 """
-from .atmosphere import (
+from tetherdyn.environment.atmosphere import (
     ATM_CONSTANT,
     ATM_USSA1976,
     Atmosphere,
     air_density,
     ussa1976,
 )
-from .wind import (
+from tetherdyn.environment.wind import (
     GUST_ONE_MINUS_COSINE,
     GUST_RAMP,
     GUST_STEP,

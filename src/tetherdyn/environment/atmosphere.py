@@ -27,8 +27,6 @@ import math
 import numpy as np
 from numba import njit
 
-from ..scenarios.schema import AtmosphereKind, Environment
-
 G0 = 9.80665  # m/s^2, standard gravity
 R_STAR = 8314.32  # J/(kmol K), universal gas constant of the standard
 M_AIR = 28.9644  # kg/kmol, sea-level mean molar mass of air
@@ -41,6 +39,7 @@ GAS_MOLAR_MASS = {"helium": 4.002602, "hydrogen": 2.01588}  # kg/kmol
 
 ATM_USSA1976 = 0  # ``atm[0]`` code: US Standard Atmosphere 1976
 ATM_CONSTANT = 1  # ``atm[0]`` code: constant density ``atm[1]``
+ATMOSPHERE_CODES = {"ussa1976": ATM_USSA1976, "constant": ATM_CONSTANT}  # environment.atmosphere
 
 CONSTANT_TEMPERATURE = 288.15  # K, temperature of the constant atmosphere
 CONSTANT_PRESSURE = 101325.0  # Pa, pressure of the constant atmosphere
@@ -153,22 +152,20 @@ class Atmosphere:
 
     def __init__(
         self,
-        kind: AtmosphereKind | str = AtmosphereKind.ussa1976,
+        kind: str = "ussa1976",
         constant_density: float = 1.225,
         temperature_offset: float = 0.0,
     ) -> None:
-        self.kind = AtmosphereKind(kind)
-        code = ATM_CONSTANT if self.kind is AtmosphereKind.constant else ATM_USSA1976
+        kind = str(getattr(kind, "value", kind))
+        if kind not in ATMOSPHERE_CODES:
+            raise ValueError(f"atmosphere kind {kind!r}: one of {sorted(ATMOSPHERE_CODES)}")
+        self.kind = kind
+        code = ATMOSPHERE_CODES[kind]
         self.params = np.array([code, constant_density, temperature_offset], dtype=np.float64)
-
-    @classmethod
-    def from_environment(cls, env: Environment) -> "Atmosphere":
-        """The atmosphere of a scenario's ``[environment]`` table."""
-        return cls(env.atmosphere, env.air_density, env.temperature_offset)
 
     def __repr__(self) -> str:
         return (
-            f"Atmosphere(kind={self.kind.value!r}, constant_density={self.params[1]!r}, "
+            f"Atmosphere(kind={self.kind!r}, constant_density={self.params[1]!r}, "
             f"temperature_offset={self.params[2]!r})"
         )
 

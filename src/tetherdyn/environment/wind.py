@@ -35,8 +35,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from ..interpolation import segment, segment_slope, segment_value
-from ..scenarios.schema import Axis, Environment, Gust, GustShape, PowerLawWind, UniformWind
+from tetherdyn.interpolation import segment, segment_slope, segment_value
 
 WIND_TABLE = 0  # wind_spec[0]: tabulated profile (also the uniform wind)
 WIND_POWER = 1  # wind_spec[0]: power law
@@ -45,12 +44,8 @@ GUST_ONE_MINUS_COSINE = 0  # gusts[:, 0] codes
 GUST_STEP = 1
 GUST_RAMP = 2
 
-_GUST_CODES = {
-    GustShape.one_minus_cosine: GUST_ONE_MINUS_COSINE,
-    GustShape.step: GUST_STEP,
-    GustShape.ramp: GUST_RAMP,
-}
-_AXIS_CODES = {Axis.x: 0, Axis.y: 1, Axis.z: 2}
+GUST_CODES = {"one-minus-cosine": GUST_ONE_MINUS_COSINE, "step": GUST_STEP, "ramp": GUST_RAMP}
+AXIS_CODES = {"x": 0, "y": 1, "z": 2}
 _CSV_COLUMNS = ("altitude_m", "speed_m_s", "direction_deg")
 
 
@@ -351,14 +346,6 @@ def read_wind_csv(source) -> np.ndarray:
     return data
 
 
-def _encode_gust(gust: Gust) -> list[float]:
-    z_lo, z_hi = gust.altitude if gust.altitude is not None else (-math.inf, math.inf)
-    return [
-        _GUST_CODES[gust.shape], _AXIS_CODES[gust.axis], gust.amplitude,
-        gust.start, gust.duration, z_lo, z_hi, gust.taper,
-    ]
-
-
 # --------------------------------------------------------------------------- field
 class WindField:
     """The wind of a scenario: steady profile plus gusts, as kernel-ready arrays.
@@ -373,24 +360,6 @@ class WindField:
         self.gusts = np.ascontiguousarray(gusts, dtype=np.float64).reshape(-1, 8)
         if self.spec[0] == WIND_TABLE and self.table.shape[0] == 0:
             raise ValueError("a tabulated wind needs at least one table row")
-
-    @classmethod
-    def from_environment(cls, env: Environment, base_dir: Path | None = None) -> "WindField":
-        """Build from a scenario's ``[environment]``; ``base_dir`` resolves a relative CSV."""
-        wind = env.wind
-        spec = np.zeros(6)
-        spec[1] = env.wind_scale
-        if isinstance(wind, UniformWind):
-            table = np.array([[0.0, wind.speed, math.radians(wind.direction_deg)]])
-        elif isinstance(wind, PowerLawWind):
-            spec[0] = WIND_POWER
-            spec[2:] = (wind.reference_speed, wind.reference_altitude, wind.exponent,
-                        math.radians(wind.direction_deg))
-            table = np.zeros((0, 3))
-        else:
-            table = read_wind_csv(resolve_wind_table(wind.file, base_dir))
-        gusts = np.array([_encode_gust(g) for g in env.gusts]).reshape(-1, 8)
-        return cls(spec, table, gusts)
 
     def __repr__(self) -> str:
         kind = "power" if self.spec[0] == WIND_POWER else f"table[{self.table.shape[0]}]"

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..errors import ScenarioError
-from . import results
+from tetherdyn.errors import ScenarioError
+from tetherdyn.io import results
 
 PREFIX = "checkpoint_"
 IGNORED_KEYS = ("simulation.checkpoint_interval",)  # keys that may differ on a resume

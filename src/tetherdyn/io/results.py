@@ -8,7 +8,7 @@ Layout of a results dataset (DESIGN.md §2, §5; SI units throughout):
 - state and loads: ``position``, ``velocity``, ``wind`` (time, node, xyz); ``tension``,
   ``axial_stress`` (time, element); ``bending_stress`` (time, node); ``base_force``
   (time, xyz); ``top_force`` (time, xyz, added by the run: the force on the balloon or top
-  support, tetherdyn.end_forces); ``balloon_position`` (time, xyz) when the run has a balloon;
+  support, tetherdyn.model.end_forces); ``balloon_position`` (time, xyz) when the run has a balloon;
 - derived time series: ``top_tension``, ``base_tension``, ``max_axial_stress``,
   ``max_longitudinal_stress`` and, with a balloon, ``balloon_altitude``;
 - global attributes: the scenario (name and full TOML text), package version, run status

@@ -9,8 +9,9 @@ import math
 
 from numba import njit
 
-from ..environment.atmosphere import air_density, air_density_gradient
-from ..environment.wind import gusts_xyz, wind_shear_xyz, wind_xyz
+from tetherdyn.environment.atmosphere import air_density, air_density_gradient
+from tetherdyn.environment.wind import gusts_xyz, wind_shear_xyz, wind_xyz
+
 
 @njit(cache=True, inline="always")
 def balloon_forces(t, r, v, balloon, air, wind_out, dwdt, force):

@@ -12,7 +12,7 @@ import math
 
 from numba import njit
 
-from ..interpolation import segment, segment_slope, segment_value
+from tetherdyn.interpolation import segment, segment_slope, segment_value
 
 MOTION_STATIC, MOTION_HARMONIC, MOTION_TABLE = 0, 1, 2
 N_MOTION = 10

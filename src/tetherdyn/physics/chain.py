@@ -29,10 +29,10 @@ import math
 
 from numba import njit
 
-from ..environment.atmosphere import air_density
-from .balloon import balloon_added_mass
-from .base import MOTION_HARMONIC
-from .mass import node_acceleration, node_terms
+from tetherdyn.environment.atmosphere import air_density
+from tetherdyn.physics.balloon import balloon_added_mass
+from tetherdyn.physics.base import MOTION_HARMONIC
+from tetherdyn.physics.mass import node_acceleration, node_terms
 
 
 @njit(cache=True)

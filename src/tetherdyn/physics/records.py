@@ -1,7 +1,7 @@
 """Named records the compiled kernels take (numba-friendly ``NamedTuple``s of arrays and
 floats): parameters apart from the state and the workspace.
 
-Built by :meth:`tetherdyn.model.TetherModel.kernel_args`; fields are read by name inside
+Built by :meth:`tetherdyn.model.extensible.TetherModel.kernel_args`; fields are read by name inside
 the kernels (``tether.diameter``, ``balloon.cd``), never by position. SI units throughout.
 """
 from __future__ import annotations
@@ -85,7 +85,7 @@ class Work(NamedTuple):
 
 
 class KernelArgs(NamedTuple):
-    """Everything :func:`tetherdyn.model.evaluate` needs besides (t, y)."""
+    """Everything :func:`tetherdyn.model.extensible.evaluate` needs besides (t, y)."""
 
     nodes: Nodes
     tether: TetherParams

@@ -20,8 +20,8 @@ import math
 
 from numba import njit
 
-from ..environment.atmosphere import ATM_CONSTANT, air_density, air_density_gradient
-from ..environment.wind import wind_shear_xyz, wind_xyz
+from tetherdyn.environment.atmosphere import ATM_CONSTANT, air_density, air_density_gradient
+from tetherdyn.environment.wind import wind_shear_xyz, wind_xyz
 
 
 @njit(cache=True, inline="always")

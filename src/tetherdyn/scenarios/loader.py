@@ -18,12 +18,11 @@ from __future__ import annotations
 import copy
 import enum
 import re
+import tomllib
 import typing
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Optional, Union
-
-import tomllib
 
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.named_files import check_named_files

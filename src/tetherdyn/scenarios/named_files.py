@@ -7,7 +7,7 @@
   N + 1 nodes, a finite last sample with no element torn or collapsed, and, when the file
   embeds its scenario, the same tether length, element count and end kinds);
 - ``control.gain_file``: an LQR design of ``tetherdyn control``
-  (:func:`tetherdyn.control.design_io.design_problem`).
+  (:func:`tetherdyn.scenarios.gain_file.design_problem`).
 
 Each problem names the key, the file and where in it (line, column, variable), never the
 file's contents. Relative names are resolved as the model and the simulator resolve them.
@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Optional
 
 from tetherdyn.errors import ScenarioError
+from tetherdyn.scenarios.gain_file import design_problem
 
 if TYPE_CHECKING:
     from tetherdyn.scenarios.schema import Scenario
@@ -227,8 +228,6 @@ def _gain_problem(scenario: "Scenario") -> Optional[str]:
     control = scenario.control
     if control is None or control.gain_file is None:
         return None
-    from tetherdyn.control.design_io import design_problem  # noqa: PLC0415
-
     path = resolve(scenario, control.gain_file)
     problem = design_problem(path)
     return f"control.gain_file = {control.gain_file!r}: {problem}" if problem else None

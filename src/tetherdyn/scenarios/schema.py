@@ -496,7 +496,7 @@ class Simulation(Strict):
     solver: Solver = Solver.auto
     rtol: Number(1.0e-13, 0.5) = 1e-6
     atol_position: Number(1.0e-15, 1.0) = 1e-6  # m, scaled by the tether length
-    # what atol_position resolves (tetherdyn.simulate.absolute_tolerances): "force" the
+    # what atol_position resolves (tetherdyn.solvers.simulate.absolute_tolerances): "force" the
     # element forces as well as the coordinates (accurate stresses); "length" the
     # coordinates only (0.1.0's tolerances, cheaper, stresses less accurate)
     tolerance_basis: Literal["force", "length"] = "force"

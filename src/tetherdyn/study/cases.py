@@ -10,7 +10,7 @@ Gust amplitudes follow the fact sheet's discrete-gust suggestion (section 11): 1
 level (low end of 2-3 sigma_severe), 5 m/s near the balloon and over the full height. The step
 is a smooth +5 m/s rise of the whole profile along x over 60 s, then held.
 
-The runs use the default integrator (the native Radau IIA of tetherdyn.simulate): at its
+The runs use the default integrator (the native Radau IIA of tetherdyn.solvers.simulate): at its
 default tolerances the peak increase of the maximum stress in a vhatb gust agrees with DOP853
 at rtol 1e-10 to about 1 % (tests/test_integration_accuracy.py), whereas the SciPy solvers at
 the same tolerances put tens of MPa of noise on the sampled stress (docs/performance.md).

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import metrics as M
-from .report import write_report
+from tetherdyn.study import metrics as M
+from tetherdyn.study.report import write_report
 
 MPA = 1e-6
 MN = 1e-6
@@ -99,8 +99,7 @@ def _completed(rows):
 def strength_check(study: dict) -> dict:
     """Steady and worst-gust Tsai-Hill strength ratios (:mod:`.strength`), open and closed loop."""
     from tetherdyn.scenarios.schema import WallAllowables
-
-    from .strength import governing
+    from tetherdyn.study.strength import governing
 
     s = study["steady"]
     allow = WallAllowables(**s["allowables"])
@@ -235,7 +234,7 @@ def _mode_blocks(m: dict) -> list:
     if m.get("status") != "ok":
         return [("p", f"Modes: {m.get('status')}.")]
     b = [("p", "Natural modes of the linear model about the steady state in the design wind "
-               "(tetherdyn.modes), classified by where the eigenvector's mass-weighted motion goes: "
+               "(tetherdyn.solvers.modes), classified by where the eigenvector's mass-weighted motion goes: "
                "along the tether (axial), across it in the x-z plane (in-plane) or along y "
                "(out-of-plane). Damping ratios smaller than round-off are shown as '-'."
                + (f" Not listed: {m['rigid']} rigid ship-drift mode(s) (nothing holds the "
@@ -260,8 +259,8 @@ def _mode_blocks(m: dict) -> list:
 
 # --------------------------------------------------------------------------- figures
 def _figures(study: dict, outdir: Path) -> dict:
-    from tetherdyn import plotting_study as P
     from tetherdyn.io.results import read_dataset
+    from tetherdyn.plotting import study as P
 
     figdir = outdir / "figures"
     s = study["steady"]
@@ -405,7 +404,7 @@ def _comparison_blocks(study: dict) -> list:
 def build_report(study: dict, outdir: Path) -> dict:
     """Draw the figures and the 3-D views, write report.md and report.html; returns
     {figure name: path}."""
-    from tetherdyn import view
+    from tetherdyn.plotting import view3d as view
 
     figs = _figures(study, outdir)
     s = study["steady"]

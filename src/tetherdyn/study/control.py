@@ -36,7 +36,7 @@ class ConstantThrust:
 
 def _import_control():
     return tuple(_module(name) for name in
-                 ("tetherdyn.linearize", "tetherdyn.control.lqr", "tetherdyn.control.closed_loop"))
+                 ("tetherdyn.solvers.linearize", "tetherdyn.control.lqr", "tetherdyn.control.closed_loop"))
 
 
 def _module(name: str):

@@ -1,7 +1,7 @@
 """The study's linear model about the trimmed steady state: modes and frequency responses.
 
-One linearisation (:func:`tetherdyn.linearize.linearize`, numerical route) serves both: the
-natural modes sorted for the report (:func:`tetherdyn.modes.mode_tables`), and the Bode
+One linearisation (:func:`tetherdyn.solvers.linearize.linearize`, numerical route) serves both: the
+natural modes sorted for the report (:func:`tetherdyn.solvers.modes.mode_tables`), and the Bode
 magnitudes |G(j omega)| from the wind-band offsets [m/s] to the critical parameters, open loop
 (trim thrust held, K = 0) and closed loop (the scenario's nominal LQR design)
 (:func:`tetherdyn.control.performance.disturbance_system`).
@@ -25,14 +25,14 @@ CHANNELS = [("balloon_altitude", "m", 1.0, ("wind_x_full", "wind_x_jet", "wind_x
 def linear_section(trim) -> dict:
     """{"modes": ..., "frequency_response": ...} about ``trim`` (:class:`.steady_profile.Trim`);
     each part says "not available: ..." instead when it cannot be computed."""
-    from tetherdyn.linearize import linearize  # noqa: PLC0415
+    from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
 
     lm = linearize(trim.model, steady=trim.steady)
     return {"modes": _modes(lm, trim.model), "frequency_response": _responses(lm, trim)}
 
 
 def _modes(lm, model) -> dict:
-    from tetherdyn.modes import mode_tables, modes_of  # noqa: PLC0415
+    from tetherdyn.solvers.modes import mode_tables, modes_of  # noqa: PLC0415
 
     ms = modes_of(lm, model, MODE_COUNT, "design wind")
     tables = mode_tables(ms, MODES_PER_KIND)

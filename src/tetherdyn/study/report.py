@@ -2,7 +2,7 @@
 
 The content is a list of blocks, rendered twice: ``("h", level, text)``, ``("p", text)``,
 ``("verdict", text)``, ``("table", headers, rows)``, ``("img", path, caption)`` and
-``("view", run_file, page, caption)`` (an interactive 3-D view, :mod:`tetherdyn.view`). Both
+``("view", run_file, page, caption)`` (an interactive 3-D view, :mod:`tetherdyn.plotting.view3d`). Both
 start with a table of contents of the level-2 and level-3 headings. The HTML embeds each PNG as
 base64 (click a figure for its full size) and plotly.js once for the views, so the page opens
 anywhere, offline, without its folder.
@@ -88,7 +88,7 @@ def _inline(text: str) -> str:
 def to_html(blocks: list, title: str) -> str:
     head = ""
     if any(b[0] == "view" for b in blocks):
-        from tetherdyn.view import plotly_script
+        from tetherdyn.plotting.view3d import plotly_script
 
         head = plotly_script()
     out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
@@ -114,7 +114,7 @@ def to_html(blocks: list, title: str) -> str:
             out.append(f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(b[2])}'>"
                        f"<figcaption>{_inline(b[2])} (click for full size)</figcaption></figure>")
         elif b[0] == "view":
-            from tetherdyn.view import view_fragment
+            from tetherdyn.plotting.view3d import view_fragment
 
             out.append(f"<figure>{view_fragment(b[1], anchor(b[3])[:40], Path(b[1]).stem)}"
                        f"<figcaption>{_inline(b[3])}</figcaption></figure>")

@@ -20,8 +20,8 @@ import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from .cases import Run
-from .manifest import Manifest
+from tetherdyn.study.cases import Run
+from tetherdyn.study.manifest import Manifest
 
 
 def execute(run: Run, outdir: str) -> dict:
@@ -29,12 +29,11 @@ def execute(run: Run, outdir: str) -> dict:
     from tetherdyn.errors import IntegrationError
     from tetherdyn.io.results import write_dataset
     from tetherdyn.scenarios.loader import list_builtin, load_scenario
-    from tetherdyn.simulate import simulate
-
-    from . import control
-    from .cases import base_scenario_name
-    from .metrics import critical_parameters
-    from .steady_profile import trim
+    from tetherdyn.solvers.simulate import simulate
+    from tetherdyn.study import control
+    from tetherdyn.study.cases import base_scenario_name
+    from tetherdyn.study.metrics import critical_parameters
+    from tetherdyn.study.steady_profile import trim
 
     started = time.perf_counter()
     record = {"key": run.key, "case": run.case.name, "title": run.case.title,

@@ -1,6 +1,6 @@
 """Steady state of the study: the ship's trim, stress profiles, lift margin, sensitivities.
 
-The steady state and its standard outputs come from :mod:`tetherdyn.steady` (a ship is held
+The steady state and its standard outputs come from :mod:`tetherdyn.solvers.steady` (a ship is held
 at its position by the *trim thrust*, the opposite of the tether's horizontal pull). This
 module adds what the study reports beyond them: the hoop stress
 (:mod:`tetherdyn.physics.stresses`) and the Tsai-Hill strength ratio of the composite wall
@@ -15,13 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tetherdyn.model import TetherModel, build_model
+from tetherdyn.model.extensible import TetherModel, build_model
 from tetherdyn.physics.stresses import bore_pressure, hoop_stress
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.scenarios.schema import Scenario
-from tetherdyn.steady import solve_steady, steady_state, stresses
-
-from .strength import allowables_of, strength_ratio
+from tetherdyn.solvers.steady import solve_steady, steady_state, stresses
+from tetherdyn.study.strength import allowables_of, strength_ratio
 
 
 @dataclass
@@ -32,7 +31,7 @@ class Trim:
     state: np.ndarray  # y0 = [q, 0]
     thrust: np.ndarray  # N, 3-vector held by the ship (trim)
     positions: np.ndarray  # (n_nodes, 3) m
-    steady: object  # tetherdyn.steady.SteadyState
+    steady: object  # tetherdyn.solvers.steady.SteadyState
 
 
 def trim(scenario: Scenario) -> Trim:
@@ -52,7 +51,7 @@ def profile(model: TetherModel, positions: np.ndarray, top_pressure: float = 0.0
     """Stress profiles [Pa] per element (midpoint altitudes) of a configuration at rest.
 
     Axial, bending (larger of the two end nodes) and longitudinal stress as
-    :func:`tetherdyn.steady.stresses`; Lame hoop stress at the bore from the bore pressure;
+    :func:`tetherdyn.solvers.steady.stresses`; Lame hoop stress at the bore from the bore pressure;
     Tsai-Hill strength ratio of (longitudinal, hoop) against the wall allowables.
     """
     sc = model.scenario

@@ -91,7 +91,7 @@ class CaseResult:
 @dataclass(frozen=True)
 class ValidationCase:
     """A registered case: ``run()`` computes it; ``plot`` names the function of
-    :mod:`tetherdyn.plotting_validation` that draws it, ``plot_NAME(result, path) -> path``
+    :mod:`tetherdyn.plotting.validation` that draws it, ``plot_NAME(result, path) -> path``
     (one PNG). ``fast`` cases run in the default test suite; the others in ``make validate``."""
 
     name: str
@@ -140,7 +140,7 @@ def run_case(case: ValidationCase, plots_dir: Path | None = None) -> CaseResult:
     if plots_dir is not None and case.plot is not None and result.available and result.checks:
         plots_dir = Path(plots_dir)
         plots_dir.mkdir(parents=True, exist_ok=True)
-        draw = getattr(importlib.import_module("tetherdyn.plotting_validation"), f"plot_{case.plot}")
+        draw = getattr(importlib.import_module("tetherdyn.plotting.validation"), f"plot_{case.plot}")
         result.plots.append(draw(result, plots_dir / f"{case.name}.png"))
     return result
 

@@ -19,9 +19,9 @@ import math
 import numpy as np
 from scipy import optimize, special
 
-from . import CaseResult, Check, register
-from .common import AIR_DENSITY, GRAVITY, SAFETY, equilibrium, richardson_checks, scenario
-from .modal import axis_modes
+from tetherdyn.validation import CaseResult, Check, register
+from tetherdyn.validation.common import AIR_DENSITY, GRAVITY, SAFETY, equilibrium, richardson_checks, scenario
+from tetherdyn.validation.modal import axis_modes
 
 LENGTH = 100.0  # m
 BALLOON = {"diameter": 6.0, "envelope_mass": 20.0, "gas_mass": 10.0, "drag_coefficient": 0.0,

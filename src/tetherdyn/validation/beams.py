@@ -27,9 +27,9 @@ import math
 
 import numpy as np
 
-from . import CaseResult, Check, register
-from .common import EIGEN_FLOOR, SAFETY, equilibrium, scenario
-from .modal import axis_modes, static_stiffness
+from tetherdyn.validation import CaseResult, Check, register
+from tetherdyn.validation.common import EIGEN_FLOOR, SAFETY, equilibrium, scenario
+from tetherdyn.validation.modal import axis_modes, static_stiffness
 
 LENGTH = 2.0  # m
 ROD = {"length": LENGTH, "outer_diameter": 0.02, "wall_density": 0.1, "youngs_modulus": 2.0e11,

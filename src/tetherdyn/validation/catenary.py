@@ -21,9 +21,9 @@ import math
 import numpy as np
 from scipy import optimize
 
-from . import CaseResult, Check, register
-from .balloon_modes import BALLOON, HEAVY, LENGTH, balloon_constants
-from .common import AIR_DENSITY, GRAVITY, SAFETY, equilibrium, richardson_error, scenario
+from tetherdyn.validation import CaseResult, Check, register
+from tetherdyn.validation.balloon_modes import BALLOON, HEAVY, LENGTH, balloon_constants
+from tetherdyn.validation.common import AIR_DENSITY, GRAVITY, SAFETY, equilibrium, richardson_error, scenario
 
 CABLE = {"length": LENGTH, "outer_diameter": 0.01, "wall_density": 7800.0, "youngs_modulus": 2.0e9}
 SUPPORT = (80.0, 30.0)  # m, (X, Z) of the top support above and beside the base

@@ -13,15 +13,14 @@ converge as ln(N) / N^2, the logarithm coming from the free end, where the chain
 """
 from __future__ import annotations
 
-import importlib.util
 import math
 
 import numpy as np
 from scipy import integrate, special
 
-from . import CaseResult, CaseUnavailable, Check, register
-from .common import GRAVITY, equilibrium, observed_order, richardson_checks, scenario
-from .modal import axis_modes
+from tetherdyn.validation import CaseResult, CaseUnavailable, Check, register
+from tetherdyn.validation.common import GRAVITY, equilibrium, observed_order, richardson_checks, scenario
+from tetherdyn.validation.modal import axis_modes
 
 LENGTH = 1.0  # m
 DIAMETER = 0.003  # m
@@ -66,14 +65,8 @@ def theory_shapes(count: int, s: np.ndarray) -> np.ndarray:
     return special.j0(zeros[:, None] * np.sqrt(np.asarray(s) / LENGTH)[None, :])
 
 
-def _require(kind: str) -> None:
-    if kind == "inextensible" and importlib.util.find_spec("tetherdyn.chain") is None:
-        raise CaseUnavailable("the inextensible chain model (tetherdyn/chain.py) is not in the code base yet")
-
-
 def chain_modes(kind: str, elements: int):
     """(omega [rad/s], shapes (MODES, N+1), s [m] of the nodes from the free end)."""
-    _require(kind)
     model, st = equilibrium(chain_scenario(kind, elements))
     modes = axis_modes(model, st.q, "x", MODES)
     return modes.omega, modes.shapes, np.arange(elements + 1) * LENGTH / elements

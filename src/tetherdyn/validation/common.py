@@ -5,11 +5,10 @@ import copy
 
 import numpy as np
 
-from tetherdyn.model import build_model
+from tetherdyn.model.extensible import build_model
 from tetherdyn.scenarios.schema import Scenario
-from tetherdyn.steady import SteadyState, solve_steady
-
-from . import Check
+from tetherdyn.solvers.steady import SteadyState, solve_steady
+from tetherdyn.validation import Check
 
 GRAVITY = 9.81  # m/s^2
 AIR_DENSITY = 1.2  # kg/m^3, constant (so buoyancy does not change with height)

@@ -1,4 +1,4 @@
-"""Case 5: damping identification (thesis eqs. 3.4-3.7), :mod:`tetherdyn.damping_identification`.
+"""Case 5: damping identification (thesis eqs. 3.4-3.7), :mod:`tetherdyn.analysis.damping`.
 
 - Analytic decays x = x0 + A exp(-zeta omega_n t) cos(omega_d t + phi) with Gaussian noise:
   the identified zeta must lie within 4 standard errors of the decrement fit (the noise's
@@ -15,13 +15,12 @@ import math
 
 import numpy as np
 
-from tetherdyn.damping_identification import analyse_decay, identify_damping
-from tetherdyn.simulate import simulate
-
-from . import CaseResult, Check, register
-from .balloon_modes import LENGTH, LIGHT, balloon_constants, balloon_scenario
-from .common import SAFETY, equilibrium
-from .modal import axis_modes
+from tetherdyn.analysis.damping import analyse_decay, identify_damping
+from tetherdyn.solvers.simulate import simulate
+from tetherdyn.validation import CaseResult, Check, register
+from tetherdyn.validation.balloon_modes import LENGTH, LIGHT, balloon_constants, balloon_scenario
+from tetherdyn.validation.common import SAFETY, equilibrium
+from tetherdyn.validation.modal import axis_modes
 
 METHOD_BIAS = 1e-6  # relative: the crest fit is exact on noise-free exponential decays
 STANDARD_ERRORS = 4.0

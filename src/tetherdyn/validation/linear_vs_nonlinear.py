@@ -4,7 +4,7 @@ A 6 m balloon on a 100 m line (10 elements, drag on both, fluid inertia on) in a
 5 m/s wind of constant density is hit by a 1-cos gust along x over the whole height,
 of amplitude a = 0.2 % of the wind speed U, lasting about half the pendulum period.
 The nonlinear model is integrated from its steady state; the linear model of
-:func:`tetherdyn.linearize.linearize` (closed form) is driven by the same gust on its
+:func:`tetherdyn.solvers.linearize.linearize` (closed form) is driven by the same gust on its
 ``wind_x_full`` input (the balloon's fluid-inertia force enters through the state
 shift of the linear model) and integrated exactly for piecewise-linear input
 (``scipy.signal.lsim``). Compared: the peak deviations of the balloon's downwind
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import CaseResult, Check, register
+from tetherdyn.validation import CaseResult, Check, register
 
 WIND = 5.0  # m/s
 RELATIVE_AMPLITUDE = 0.002  # gust amplitude / wind speed
@@ -33,7 +33,7 @@ OUTPUTS = ("balloon_x", "balloon_altitude", "top_tension")
 
 def gust_scenario():
     """(scenario, gust amplitude [m/s]) of the case."""
-    from .common import scenario
+    from tetherdyn.validation.common import scenario
 
     amplitude = RELATIVE_AMPLITUDE * WIND
     gust = {"shape": "one-minus-cosine", "axis": "x", "amplitude": amplitude, "start": START,
@@ -54,8 +54,8 @@ def responses():
     """(time, nonlinear deviations, linear deviations) of OUTPUTS, each (nt, 3)."""
     from scipy import signal
 
-    from tetherdyn.linearize import linearize
-    from tetherdyn.simulate import simulate
+    from tetherdyn.solvers.linearize import linearize
+    from tetherdyn.solvers.simulate import simulate
 
     sc, amplitude = gust_scenario()
     run = simulate(sc)

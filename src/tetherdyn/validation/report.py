@@ -5,8 +5,7 @@ import os
 from pathlib import Path
 
 from tetherdyn.io.results import _atomic_write
-
-from . import CaseResult
+from tetherdyn.validation import CaseResult
 
 BEGIN = "<!-- validation-results:begin -->"
 END = "<!-- validation-results:end -->"

@@ -18,11 +18,10 @@ import math
 
 import numpy as np
 
-from tetherdyn.simulate import simulate
-
-from . import CaseResult, Check, register
-from .common import AIR_DENSITY, EIGEN_FLOOR, GRAVITY, SAFETY, equilibrium, scenario
-from .modal import axis_modes
+from tetherdyn.solvers.simulate import simulate
+from tetherdyn.validation import CaseResult, Check, register
+from tetherdyn.validation.common import AIR_DENSITY, EIGEN_FLOOR, GRAVITY, SAFETY, equilibrium, scenario
+from tetherdyn.validation.modal import axis_modes
 
 LENGTH = 100.0  # m, unstretched
 PULSE_START = 20.0  # m from the base, centre of the initial pulse

@@ -1,0 +1,1 @@
+"""Analyses built on the solvers: the chain against the extensible tether, damping identification."""

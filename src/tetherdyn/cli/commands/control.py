@@ -1,0 +1,178 @@
+"""`tetherdyn control SCENARIO`: LQR gain on the ship's thrust, margins, robustness, trade-off."""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from tetherdyn.cli import (
+    Phases,
+    add_scenario_arguments,
+    announce_compile,
+    check_output,
+    command,
+    default_output,
+    load_from_args,
+    output_path,
+    print_json,
+)
+from tetherdyn.errors import ScenarioError
+
+ROBUSTNESS_COLUMNS = ["case", "value", "max_real_pole", "sampled_gap", "disk_margin",
+                      "in-plane_altitude_linear_pct", "in-plane_stress_linear_pct",
+                      "out-of-plane_lean_linear_pct"]
+NONLINEAR_COLUMNS = ["in-plane_altitude_nonlinear_pct", "in-plane_stress_nonlinear_pct",
+                     "out-of-plane_altitude_nonlinear_pct", "out-of-plane_stress_nonlinear_pct"]
+TRADEOFF_COLUMNS = ["weight", "value", "gain_norm", "max_real_pole", "min_phase_margin_deg",
+                    "simultaneous_disk_margin", "in-plane_altitude_reduction_pct",
+                    "in-plane_stress_reduction_pct", "in-plane_ship_displacement_m",
+                    "in-plane_ship_speed_m_s", "in-plane_thrust_change_N",
+                    "out-of-plane_lean_reduction_pct", "out-of-plane_ship_displacement_m",
+                    "out-of-plane_thrust_change_N"]
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(p)
+    p.add_argument("--weights", type=Path, metavar="FILE",
+                   help="TOML with the Bryson allowances (keys of [control.weights]; default: the scenario's)")
+    p.add_argument("--out", type=output_path, metavar="K.nc",
+                   help="gain file to write (default: results/<scenario name>-lqr.nc)")
+    p.add_argument("--robustness", action="store_true",
+                   help="nominal gain on off-nominal plants (linear; add --nonlinear for gust runs)")
+    p.add_argument("--nonlinear", action="store_true",
+                   help="with --robustness: nonlinear open/closed gust runs for every plant (slow)")
+    p.add_argument("--tradeoff", action="store_true", help="sweep the LQR weights")
+    p.add_argument("--plots", type=output_path, metavar="DIR", help="write the figures into DIR")
+
+
+def read_weights(path: Path):
+    """ControlWeights from a TOML file: the keys at top level, or under [weights] or
+    [control.weights]; ScenarioError naming the file, the key and what is allowed."""
+    from tetherdyn.scenarios.loader import read_toml_file, validate_table  # noqa: PLC0415
+    from tetherdyn.scenarios.schema import ControlWeights  # noqa: PLC0415
+
+    label = f"--weights {str(path)!r}"
+    data = read_toml_file(path, label)
+    control = data.get("control")
+    if isinstance(control, dict) and "weights" in control:
+        data = control["weights"]
+    elif "weights" in data:
+        data = data["weights"]
+    return validate_table(ControlWeights, data, label, "the weights")
+
+
+def format_table(rows: list[dict], columns: list[str]) -> str:
+    """Plain-text table of ``columns`` (numbers to 4 significant digits)."""
+    def fmt(v) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            return "nan" if math.isnan(v) else ("inf" if math.isinf(v) else f"{v:.4g}")
+        return str(v)
+
+    cells = [[fmt(r.get(c, "")) for c in columns] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(columns, widths))]
+    lines += ["  ".join(v.rjust(w) for v, w in zip(row, widths)) for row in cells]
+    return "\n".join(lines)
+
+
+@command("control", "design the LQR ship controller; margins, robustness and weight trade-off", _arguments)
+def cmd_control(args: argparse.Namespace) -> int:
+    scenario = load_from_args(args)
+    if scenario.base.ship is None:
+        raise ScenarioError(f"{scenario.name}: `control` needs base.kind = 'ship', not "
+                            f"'{scenario.base.kind.value}' (try the built-in vhatb-ship)")
+    out = check_output("--out", args.out or default_output(scenario.name, "-lqr.nc"), default=args.out is None)
+    if args.plots:
+        check_output("--plots", args.plots, folder=True)
+    from tetherdyn.control.design_io import save_design
+    from tetherdyn.control.lqr import design_for_scenario
+    from tetherdyn.control.margins import design_margins
+    from tetherdyn.control.performance import SampledPlant, linear_gust_table
+    from tetherdyn.jit_cache import MODEL_KERNELS
+    from tetherdyn.scenarios.loader import scenario_to_toml
+    from tetherdyn.scenarios.schema import Control
+
+    announce_compile(MODEL_KERNELS)
+    control = scenario.control or Control()
+    weights = read_weights(args.weights) if args.weights else control.weights
+    phase = Phases()
+    phase("steady state, linearisation and LQR design")
+    lm, design = design_for_scenario(scenario, weights)
+    save_design(design, out, scenario_to_toml(scenario))
+    phase("margins and linear gust responses")
+    plant = SampledPlant.from_linear_model(lm, control.interval)
+    report = {
+        "scenario": scenario.name, "gain_file": str(out), "weights": design.weights,
+        "states": len(design.state_names), "solver": design.solver,
+        "gain_norm": design.gain_norm, "max_real_pole": design.max_real_pole,
+        "open_loop_max_real_pole": float(design.open_loop_poles.real.max()),
+        "control_interval_s": control.interval,
+        "sampled_spectral_radius": plant.closed_loop_radius(design.K),
+        "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
+        "margins": design_margins(lm, design),
+        "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant),
+    }
+    if args.robustness:
+        from tetherdyn.control.robustness import flat_rows, robustness_table
+
+        phase("robustness on the off-nominal plants" + (" (linear and nonlinear)" if args.nonlinear else ""))
+        report["robustness"] = flat_rows(robustness_table(scenario, design, interval=control.interval,
+                                                          nonlinear=args.nonlinear,
+                                                          progress=phase.detail))
+    if args.tradeoff:
+        from tetherdyn.control.tradeoff import tradeoff_table
+
+        phase("weight trade-off")
+        report["tradeoff"] = tradeoff_table(lm, weights, max_thrust=scenario.base.ship.max_thrust,
+                                            interval=control.interval)
+    if args.plots:
+        from tetherdyn.plotting.control import plot_frequency_responses, plot_poles, plot_tradeoff
+
+        phase("plots")
+        files = plot_frequency_responses(lm, design, args.plots) + plot_poles(design, args.plots)
+        if "tradeoff" in report:
+            files += plot_tradeoff(report["tradeoff"], args.plots, scenario.base.ship.max_thrust)
+        report["plots"] = [str(f) for f in files]
+    phase.done()
+    if args.json:
+        print_json(report)
+    else:
+        _print_report(report, args.nonlinear)
+    return 0
+
+
+def _print_report(report: dict, nonlinear: bool) -> None:
+    out = sys.stdout
+    out.write(f"scenario             {report['scenario']} ({report['states']} states, {report['solver']})\n")
+    out.write(f"gain written         {report['gain_file']}\n")
+    out.write(f"|K| (largest s.v.)   {report['gain_norm']:.4g} N per state unit\n")
+    out.write(f"max real pole        {report['max_real_pole']:.4g} 1/s closed loop, "
+              f"{report['open_loop_max_real_pole']:.3g} 1/s open loop\n")
+    out.write(f"sampled loop         spectral radius 1 - {1 - report['sampled_spectral_radius']:.3g} at "
+              f"{report['control_interval_s']:g} s\n")
+    rows = [{"channel": k, **v} for k, v in report["margins"].items() if k != "simultaneous"]
+    out.write("\nloop-at-input margins (other channel closed)\n")
+    out.write(format_table(rows, ["channel", "gain_margin_lower", "gain_margin_upper", "phase_margin_deg",
+                                  "gain_crossover_rad_s", "disk_margin", "disk_gain_lower",
+                                  "disk_gain_upper", "disk_phase_margin_deg"]) + "\n")
+    sim = report["margins"]["simultaneous"]
+    out.write(f"simultaneous disk margin {sim['disk_margin']:.4g}: gains {sim['disk_gain_lower']:.3g}-"
+              f"{sim['disk_gain_upper']:.3g}, phase +-{sim['disk_phase_margin_deg']:.3g} deg\n")
+    out.write("\nlinear gust responses (10 m/s 1-cos, 180 s, jet band; sampled loop, no saturation)\n")
+    gust_rows = [{"gust": case, "loop": loop, **g[loop]} for case, g in report["linear_gusts"].items()
+                 for loop in ("open", "closed")]
+    out.write(format_table(gust_rows, ["gust", "loop", "altitude_deviation_m", "stress_increase_Pa",
+                                       "lean_m", "ship_displacement_m", "ship_speed_m_s",
+                                       "thrust_change_N"]) + "\n")
+    if "robustness" in report:
+        out.write("\nrobustness: nominal gain on off-nominal plants (reductions in %)\n")
+        out.write(format_table(report["robustness"], ROBUSTNESS_COLUMNS + (NONLINEAR_COLUMNS if nonlinear else []))
+                  + "\n")
+    if "tradeoff" in report:
+        out.write("\ntrade-off: one weight swept, the others at the design's (linear, reductions in %)\n")
+        out.write(format_table(report["tradeoff"], TRADEOFF_COLUMNS) + "\n")
+    for f in report.get("plots", []):
+        out.write(f"plot                 {f}\n")

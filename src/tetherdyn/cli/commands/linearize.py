@@ -1,0 +1,68 @@
+"""`tetherdyn linearize SCENARIO --out FILE`: the linear model about the steady state."""
+from __future__ import annotations
+
+import argparse
+
+from tetherdyn.cli import (
+    add_scenario_arguments,
+    check_output,
+    command,
+    default_output,
+    load_from_args,
+    output_path,
+    print_json,
+)
+from tetherdyn.cli.commands.steady import print_rows
+from tetherdyn.errors import ScenarioError
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(p)
+    p.add_argument("--out", type=output_path, metavar="FILE",
+                   help="netCDF file for the linear model (default: results/<scenario>_linear.nc)")
+    p.add_argument("--method", choices=("closed-form", "numerical", "both"), default="closed-form",
+                   help="route: closed-form matrices (default; numerical for the inextensible "
+                        "chain), numerical differences, or both (compared; the closed form is written)")
+
+
+@command("linearize", "linear model (M, C, K and A, B, C, D) about the steady state", _arguments)
+def cmd_linearize(args: argparse.Namespace) -> int:
+    scenario = load_from_args(args)
+    out = check_output("--out", args.out or default_output(scenario.name, "_linear.nc"),
+                       default=args.out is None)
+    import numpy as np
+
+    from tetherdyn.model.extensible import build_model
+    from tetherdyn.solvers.linearize import compare, linearize
+    from tetherdyn.solvers.steady import has_closed_form, solve_steady
+
+    model = build_model(scenario)
+    steady = solve_steady(model)
+    if not steady.converged:
+        raise ScenarioError(f"scenario {scenario.name!r}: no steady state to linearise about "
+                            f"({steady.message})")
+    closed = has_closed_form(model)
+    if args.method == "both" and not closed:
+        raise ScenarioError(f"--method both: tether.model = {scenario.tether.model.value!r} has no "
+                            "closed form; use --method numerical")
+    method = "numerical" if args.method == "numerical" or not closed else "closed-form"
+    lm = linearize(model, method, steady=steady)
+    doc = {"scenario": scenario.name, "method": lm.method, "states": lm.n_states,
+           "dof": lm.n_dof, "inputs": lm.input_names, "outputs": lm.output_names,
+           "n_control": lm.n_control, "u0": lm.u0.tolist(),
+           "y0": dict(zip(lm.output_names, lm.y0.tolist())),
+           "max_real_eigenvalue": float(np.max(np.linalg.eigvals(lm.A).real)),
+           "route_time_s": lm.info["route_time_s"]}
+    if args.method == "both":
+        other = linearize(model, "numerical", steady=steady)
+        doc["agreement"] = compare(other, lm)
+        doc["numerical_route_time_s"] = other.info["route_time_s"]
+    doc["output"] = str(lm.save(out))
+    if args.json:
+        print_json({**doc, "warnings": lm.warnings})
+    else:
+        rows = [(k, v) for k, v in doc.items() if k != "agreement"]
+        for name, values in doc.get("agreement", {}).items():
+            rows.append((f"agreement {name}", f"norm {values['norm']:.2e}, entries {values['entry']:.2e}"))
+        print_rows(rows, lm.warnings)
+    return 0

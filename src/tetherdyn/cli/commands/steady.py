@@ -1,0 +1,125 @@
+"""`tetherdyn steady SCENARIO`: the steady state under the steady wind (tetherdyn.solvers.steady)."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from tetherdyn.cli import (
+    add_scenario_arguments,
+    announce_compile,
+    check_output,
+    command,
+    default_output,
+    load_from_args,
+    output_path,
+    print_json,
+)
+from tetherdyn.errors import ScenarioError
+
+MAX_ITERATIONS = 100  # default of --max-iterations (tetherdyn.solvers.steady.solve_steady's)
+
+
+def print_rows(rows, warnings=()) -> None:
+    """Aligned ``key  value`` lines on stdout (floats, also in vectors, to 6 digits);
+    warnings on stderr."""
+    width = max(len(k) for k, _ in rows)
+    for key, value in rows:
+        if isinstance(value, float):
+            text = f"{value:.6g}"
+        elif isinstance(value, list) and value and all(isinstance(v, float) for v in value):
+            text = "[" + ", ".join(f"{v:.6g}" for v in value) + "]"
+        else:
+            text = str(value)
+        print(f"{key:<{width}}  {text}")
+    for w in warnings:
+        print(f"tetherdyn: warning: {w}", file=sys.stderr)
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(p)
+    p.add_argument("--target-altitude", type=float, metavar="Z",
+                   help="find the unstretched tether length that puts the balloon at Z [m]")
+    p.add_argument("--out", type=output_path, metavar="FILE", help="write the steady state (netCDF)")
+    p.add_argument("--plot", nargs="?", const="", metavar="DIR",
+                   help="write steady_shape.png and steady_tension.png (default DIR: "
+                        "results/<scenario>_steady_plots)")
+    p.add_argument("--max-iterations", type=int, default=MAX_ITERATIONS, metavar="N",
+                   help="Newton iterations allowed for one start of the steady solve (default 100)")
+    p.add_argument("--initial", type=Path, metavar="FILE.nc",
+                   help="start the steady solve from the positions in FILE.nc (a `steady --out` "
+                        "file or a run's results, last sample; another N is interpolated)")
+    p.add_argument("--convergence", action="store_true",
+                   help="also compare the discrete steady state with the continuous cable "
+                        "(shooting) for N = 4, 8, 16, 32, 64 (balloon scenarios)")
+
+
+@command("steady", "steady state under the steady wind: shape, tensions, blow-down, checks", _arguments)
+def cmd_steady(args: argparse.Namespace) -> int:
+    scenario = load_from_args(args)
+    if args.out is not None:
+        check_output("--out", args.out)
+    plot_dir = None
+    if args.plot is not None:
+        plot_dir = check_output("--plot", Path(args.plot) if args.plot else
+                                default_output(scenario.name, "_steady_plots"), folder=True,
+                                default=not args.plot)
+    from tetherdyn.jit_cache import MODEL_KERNELS
+    from tetherdyn.model.extensible import build_model
+    from tetherdyn.solvers.steady import initial_guess, length_for_altitude, steady_state
+
+    announce_compile(MODEL_KERNELS)
+
+    if args.max_iterations < 1:
+        raise ScenarioError(f"--max-iterations = {args.max_iterations}: must be a positive integer")
+    if args.target_altitude is not None and (args.initial is not None or args.max_iterations != MAX_ITERATIONS):  # noqa: E501
+        raise ScenarioError("--initial and --max-iterations cannot be combined with "
+                            "--target-altitude (the length search makes its own starts)")
+    model = build_model(scenario)
+    q0 = None
+    if args.initial is not None:
+        try:
+            q0 = initial_guess(args.initial, model)
+        except ValueError as exc:
+            raise ScenarioError(f"--initial = {args.initial}: {exc}") from None
+    doc: dict = {}
+    if args.target_altitude is not None:
+        try:
+            found = length_for_altitude(scenario, args.target_altitude)
+        except ValueError as exc:
+            raise ScenarioError(f"--target-altitude = {args.target_altitude:g}: {exc}") from None
+        report = found.report
+        doc["target_altitude_m"] = found.target
+        doc["length_for_target_m"] = found.length
+        doc["length_search"] = [{"length_m": L, "balloon_altitude_m": z} for L, z in found.history]
+    else:
+        report = steady_state(scenario, model=model, q0=q0, max_iterations=args.max_iterations)
+    summary = report.summary()
+    doc.update(summary)
+    if args.convergence:
+        from tetherdyn.solvers.shooting import convergence_study
+
+        try:
+            doc["convergence"] = convergence_study(scenario).as_dict()
+        except (ValueError, RuntimeError) as exc:
+            raise ScenarioError(f"--convergence: {exc}") from None
+    if args.out is not None:
+        doc["output"] = str(report.save(args.out))
+    if plot_dir is not None:
+        from tetherdyn.plotting.linear import plot_steady
+
+        doc["plots"] = [str(f) for f in plot_steady(report, plot_dir)]
+    if args.json:
+        print_json(doc)
+    else:
+        rows = [(k, v) for k, v in doc.items() if k not in ("warnings", "length_search", "convergence")]
+        if "convergence" in doc:
+            c = doc["convergence"]
+            for n, e, t in zip(c["elements"], c["balloon_error_m"], c["tension_error_N"]):
+                rows.append((f"N = {n}", f"balloon error {e:.4g} m, tension error {t:.4g} N"))
+            rows.append(("observed order", c["observed_order"]))
+        print_rows(rows, summary["warnings"])
+    if not report.converged:
+        print(f"tetherdyn: error: {report.message}", file=sys.stderr)
+        return 1
+    return 0

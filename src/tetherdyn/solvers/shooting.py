@@ -1,0 +1,248 @@
+"""The continuous cable under a balloon, integrated from the balloon down (shooting).
+
+An independent check of the discrete steady state (docs/steady-state.md §3). With s
+the unstretched arc length from the base (0) to the balloon (L), T the tension
+vector (pointing up the cable) and loads per unstretched length, as in the lumped
+model (thesis eqs. 3.39-3.40):
+
+    dT/ds = -f(r, t),   dr/ds = (1 + |T| / EA) t,   t = T / |T|,
+    f = (rho A g [buoyancy] - mu g) e_z + 1/2 rho Cd_n d |w_n| w_n
+        + 1/2 rho Cd_t pi d |w_t| w_t t,
+
+with w the steady wind at r and w_n, w_t its parts normal and along t. At the top the
+cable carries the balloon's net force, T(L) = F_b(z_top) = (rho V - m) g e_z
++ 1/2 rho Cd A |w| w. Bending is left out (cable), so compare with a discrete model
+without bending (its effect is confined to lengths sqrt(EI/T)).
+
+The wind and the air depend only on altitude, so the shape below a balloon at
+altitude z_top does not depend on where the balloon is horizontally: the base
+condition r(0) = r_base is one equation for z_top (solved by bracketing), and the
+horizontal offset follows.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import integrate, optimize
+
+from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+
+SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
+
+
+@dataclass
+class ContinuousCable:
+    """Solution of the continuous cable equations (see the module docstring)."""
+
+    converged: bool
+    message: str
+    balloon_position: np.ndarray  # (3,) m
+    base_position: np.ndarray  # (3,) m, where the cable arrives (= the base when converged)
+    length: float  # m, unstretched
+    top_tension: float  # N
+    base_tension: float  # N
+    evaluations: int
+    min_tension: float = math.nan  # N, lowest along the cable
+    min_altitude: float = math.nan  # m, lowest point of the cable
+    _solution: object = field(default=None, repr=False)
+    _shift: np.ndarray = field(default_factory=lambda: np.zeros(3), repr=False)
+
+    def position(self, s) -> np.ndarray:
+        """Positions (n, 3) [m] at unstretched arc lengths s [m] from the base."""
+        y = self._solution.sol(np.atleast_1d(np.asarray(s, float)))
+        return (y[:3] + self._shift[:, None]).T
+
+    def tension(self, s) -> np.ndarray:
+        """Tension magnitude [N] at arc lengths s [m] from the base."""
+        y = self._solution.sol(np.atleast_1d(np.asarray(s, float)))
+        return np.linalg.norm(y[3:], axis=0)
+
+
+def _cable_terms(scenario: Scenario, wind=None):
+    """(tether properties, atmosphere, steady wind, balloon properties, g) of a scenario;
+    ``wind`` (a WindField) replaces the scenario's."""
+    from tetherdyn.model.environment import atmosphere_of, wind_field_of  # noqa: PLC0415
+    from tetherdyn.model.parameters import balloon_properties, tether_properties  # noqa: PLC0415
+
+    env = scenario.environment
+    atm = atmosphere_of(env)
+    wind = (wind or wind_field_of(env, scenario.source_dir)).without_gusts()
+    return tether_properties(scenario), atm, wind, balloon_properties(scenario, atm), env.gravity
+
+
+def solve_cable(scenario: Scenario, *, wind=None, rtol: float = 1e-10,
+                hanging: bool = False) -> ContinuousCable:
+    """The steady continuous cable from the balloon down to the base (see module docstring).
+
+    ``wind`` (a :class:`~tetherdyn.environment.wind.WindField`) replaces the scenario's
+    steady wind; ``rtol`` is the integrator's relative tolerance.
+
+    Needs ``top.kind = "balloon"`` and a base held at ``base.position`` (fixed,
+    prescribed at rest, or a ship held by its thrust). Raises ValueError otherwise.
+    A cable that would go slack on the way down is reported with ``converged = False``,
+    and one that dips below the sea surface in the message. Slack means, by default, that
+    the tension turns by more than 90 degrees from the top's (folding back through a slack
+    point, or hanging in a U below the base: the shots that do so stop early, which keeps
+    the bracketing cheap); with ``hanging = True`` only that the tension falls to
+    ``SLACK`` of the balloon's pull, so a taut cable may hang in a U below the balloon
+    (a long tether in wind whose lower part skims the sea, a line heavier than the lift).
+    """
+    if scenario.top.kind is not TopKind.balloon:
+        raise ValueError(f"top.kind = {scenario.top.kind.value!r}: the shooting check needs a balloon")
+    if scenario.base.kind is BaseKind.free:
+        raise ValueError("base.kind = 'free': the shooting check needs a base held in place")
+    tp, atm, wind, bp, g = _cable_terms(scenario, wind)
+    ea = tp.axial_rigidity
+    d = tp.outer_diameter
+    w_net = tp.mass_per_length * g
+    length = tp.length
+    base = np.asarray(scenario.base.position, float)
+    count = [0]
+
+    def balloon_force(z):
+        rho = float(atm.density(z))
+        u = wind.steady(z)[0]
+        return (0.5 * rho * bp.drag_coefficient * bp.frontal_area * np.linalg.norm(u) * u
+                + np.array([0.0, 0.0, (rho * bp.volume - bp.mass) * g]))
+
+    def rhs(s, y):
+        count[0] += 1
+        tvec = y[3:]
+        tension = math.sqrt(tvec @ tvec)
+        t = tvec / tension
+        z = y[2]
+        rho = float(atm.density(z))
+        u = wind.steady(z)[0]
+        ut = u @ t
+        un = u - ut * t
+        f = (0.5 * rho * tp.drag_coefficient * d * math.sqrt(un @ un) * un
+             + 0.5 * rho * tp.tangential_drag_coefficient * math.pi * d * abs(ut) * ut * t)
+        f[2] += (rho * tp.outer_area * g if tp.buoyancy else 0.0) - w_net
+        stretch = 1.0 + (tension / ea if math.isfinite(ea) else 0.0)
+        return np.concatenate([stretch * t, -f])
+
+    top_direction = np.zeros(3)
+    top_tension = [1.0]
+
+    def slack(s, y):
+        """Zero where the cable counts as slack (see the docstring)."""
+        if hanging:
+            return math.sqrt(y[3:] @ y[3:]) - SLACK * top_tension[0]
+        return y[3:] @ top_direction
+
+    slack.terminal = True
+
+    def shoot(z_top):
+        y0 = np.concatenate([[0.0, 0.0, z_top], balloon_force(z_top)])
+        if y0[5] <= 0.0:  # the balloon does not lift the line from there
+            return None
+        top_tension[0] = float(np.linalg.norm(y0[3:]))
+        top_direction[:] = y0[3:] / top_tension[0]
+        return integrate.solve_ivp(rhs, (length, 0.0), y0, method="DOP853", rtol=rtol,
+                                   atol=rtol * np.r_[np.full(3, length), np.full(3, 1.0 + abs(y0[5]))],
+                                   events=slack, dense_output=True)
+
+    def mismatch(z_top):
+        sol = shoot(z_top)
+        if sol is None or sol.status == 1:  # the balloon cannot hold the cable from there
+            return length
+        return sol.y[2, -1] - base[2]
+
+    stretch_max = 1.0 + ((np.linalg.norm(balloon_force(base[2])) + w_net * length) / ea
+                         if math.isfinite(ea) else 0.0)
+    hi = base[2] + length * stretch_max  # above any reachable top: mismatch > 0 or slack
+    lo = base[2] + 1e-3 * length  # mismatch < 0: the cable would rise above the base
+    g_hi = mismatch(hi)
+    if g_hi == length:  # slack from there: come down until the balloon holds the cable
+        for z in np.linspace(hi, lo, 41)[1:]:
+            g_z = mismatch(z)
+            if g_z != length:
+                hi, g_hi = z, g_z
+                break
+    # the mismatch has a slope near 1 (the shape below the top depends weakly on its
+    # altitude), so fixed-point steps z - g(z) bracket the root tightly
+    for _ in range(6):
+        if not 0.0 < g_hi < length:
+            break
+        z = hi - g_hi
+        g_z = mismatch(z)
+        if g_z <= 0.0:
+            lo = max(lo, z)
+            break
+        hi, g_hi = z, g_z
+    try:
+        z_top = optimize.brentq(lambda z: mismatch(z), lo, hi, xtol=1e-12 * length, rtol=1e-14)
+    except ValueError:
+        return ContinuousCable(False, "no balloon altitude brings the cable to the base "
+                               "(the tether may be slack: too long for the lift)",
+                               np.full(3, np.nan), np.full(3, np.nan), length, math.nan,
+                               math.nan, count[0])
+    sol = shoot(z_top)
+    if sol is None or sol.status == 1:
+        return ContinuousCable(False, "the cable goes slack below the balloon", np.full(3, np.nan),
+                               np.full(3, np.nan), length, math.nan, math.nan, count[0])
+    shift = base - sol.y[:3, -1]
+    shift[2] = 0.0
+    arrive = sol.y[:3, -1] + shift
+    miss = abs(arrive[2] - base[2])
+    dense = sol.sol(np.linspace(0.0, length, 4001))
+    lowest = float(np.min(dense[2]))
+    ok = miss < 100.0 * rtol * length
+    message = (f"base reached within {miss:.2e} m" if ok else f"cable misses the base by {miss:.3g} m")
+    if lowest < -1e-6 * length:
+        message += f"; the cable reaches z = {lowest:.4g} m, below the sea surface"
+    return ContinuousCable(
+        converged=ok, message=message,
+        balloon_position=np.array([shift[0], shift[1], z_top]), base_position=arrive,
+        length=length, top_tension=float(np.linalg.norm(sol.y[3:, 0])),
+        base_tension=float(np.linalg.norm(sol.y[3:, -1])), evaluations=count[0],
+        min_tension=float(np.min(np.linalg.norm(dense[3:], axis=0))), min_altitude=lowest,
+        _solution=sol, _shift=shift)
+
+
+@dataclass
+class ConvergenceStudy:
+    """Discrete steady states against the continuous cable as N grows."""
+
+    elements: list[int]
+    balloon_error: list[float]  # m, |r_N - r_cable(L)|
+    tension_error: list[float]  # N, max over elements |T_j - T_cable(s_mid)|
+    order: float  # fitted slope of log(balloon_error) against log(1/N)
+    cable: ContinuousCable
+
+    def as_dict(self) -> dict:
+        return {"elements": self.elements, "balloon_error_m": self.balloon_error,
+                "tension_error_N": self.tension_error, "observed_order": self.order,
+                "cable_balloon_position_m": self.cable.balloon_position.tolist(),
+                "cable_top_tension_N": self.cable.top_tension,
+                "cable_base_tension_N": self.cable.base_tension}
+
+
+def convergence_study(scenario: Scenario, elements=(4, 8, 16, 32, 64)) -> ConvergenceStudy:
+    """Solve the discrete steady state for each N and compare with :func:`solve_cable`.
+
+    The discrete element tension is compared with the cable's at the element
+    midpoint (unstretched arc). Raises RuntimeError when the cable or a discrete
+    solve fails.
+    """
+    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
+
+    cable = solve_cable(scenario)
+    if not cable.converged:
+        raise RuntimeError(f"continuous cable: {cable.message}")
+    pos_err, ten_err = [], []
+    for n in elements:
+        sc = scenario.model_copy(deep=True)
+        sc.tether.elements = int(n)
+        model = build_model(sc)
+        st = solve_steady(model)
+        if not st.converged:
+            raise RuntimeError(f"discrete steady state at N = {n}: {st.message}")
+        pos_err.append(float(np.linalg.norm(st.positions[-1] - cable.balloon_position)))
+        s_mid = (np.arange(n) + 0.5) * model.tether.element_length
+        ten_err.append(float(np.max(np.abs(st.tension - cable.tension(s_mid)))))
+    order = float(-np.polyfit(np.log(elements), np.log(pos_err), 1)[0])
+    return ConvergenceStudy(list(map(int, elements)), pos_err, ten_err, order, cable)
