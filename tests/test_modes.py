@@ -100,7 +100,17 @@ def test_modes_command(capsys, tmp_path):
     assert code == 0
     doc = json.loads(capsys.readouterr().out)
     for condition in ("design wind", "still air"):
-        assert [m["mode"] for m in doc[condition]["modes"]] == [1, 2, 3]
+        osc = doc[condition]["oscillatory"]
+        assert set(osc) == {"in-plane", "out-of-plane", "axial"}
+        for kind, rows in osc.items():
+            numbers = [row["mode"] for row in rows]
+            assert len(rows) == 3 and numbers == sorted(numbers), kind
+            assert all(max(row["shares"], key=row["shares"].get) == kind for row in rows)
+    # in still air the transverse modes have no damping at all: shown as None, not round-off
+    still = doc["still air"]["oscillatory"]
+    assert all(row["damping_ratio"] is None for row in still["in-plane"] + still["out-of-plane"])
+    assert all(row["damping_ratio"] > 0.0 for row in still["axial"])  # the axial dashpots
+    assert all(row["damping_ratio"] > 0.0 for row in doc["design wind"]["oscillatory"]["in-plane"])
     assert (tmp_path / "m_design.nc").is_file() and (tmp_path / "m_still.nc").is_file()
     assert main(["modes", "lab-balloon", "--count", "0"]) == 2
     assert "--count = 0" in capsys.readouterr().err

@@ -1,7 +1,8 @@
-"""`tetherdyn modes SCENARIO`: natural frequencies, damping and mode shapes (tetherdyn.solvers.modes)."""
+"""`tetherdyn modes SCENARIO`: natural modes by kind, real poles apart (tetherdyn.solvers.modes)."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 from tetherdyn.cli import (
@@ -16,10 +17,34 @@ from tetherdyn.cli import (
 )
 from tetherdyn.errors import ScenarioError
 
+SEARCHED_PER_KIND = 6  # modes computed per mode listed: the axial ones lie far up the spectrum
+
+
+def _mode_lines(tables) -> list[str]:
+    """The oscillatory modes by kind (damping '-' where it is round-off: an undamped mode),
+    then the real (overdamped) poles with their time constants."""
+    lines = [f"{'kind':<13} {'mode':>4} {'period [s]':>11} {'damped [s]':>11} {'zeta':>8}"]
+    for kind, rows in tables.oscillatory.items():
+        for row in rows:
+            zeta = "-" if row["damping_ratio"] is None else f"{row['damping_ratio']:.3g}"
+            lines.append(f"{kind:<13} {row['mode']:>4} {row['period_s']:>11.5g} "
+                         f"{row['damped_period_s']:>11.5g} {zeta:>8}")
+        if not rows:
+            lines.append(f"{kind:<13}    - (none among the modes computed)")
+    for row in tables.real:
+        lines.append(f"real pole     {row['mode']:>4} time constant {row['time_constant_s']:.4g} s "
+                     f"({row['kind']})")
+    if any(row["damping_ratio"] is None for rows in tables.oscillatory.values() for row in rows):
+        lines.append("zeta '-': undamped (|Re(lambda)| is round-off, below 1e-9 |lambda|)")
+    if tables.rigid:
+        lines.append(f"rigid or constraint modes: {tables.rigid}")
+    return lines
+
 
 def _arguments(p: argparse.ArgumentParser) -> None:
     add_scenario_arguments(p)
-    p.add_argument("--count", type=int, default=10, metavar="K", help="number of modes (default 10)")
+    p.add_argument("--count", type=int, default=5, metavar="K",
+                   help="oscillatory modes listed per kind: in-plane, out-of-plane, axial (default 5)")
     p.add_argument("--wind", choices=("design", "still", "both"), default="both",
                    help="about the steady state in the design wind, in still air, or both (default)")
     p.add_argument("--plot", nargs="?", const="", metavar="DIR",
@@ -33,7 +58,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     if args.count < 1:
         raise ScenarioError(f"--count = {args.count}: must be at least 1")
     scenario = load_from_args(args)
-    from tetherdyn.solvers.modes import modes
+    from tetherdyn.solvers.modes import mode_tables, modes
 
     conditions = ("design", "still") if args.wind == "both" else (args.wind,)
     outs = {wind: check_output("--out", args.out.with_name(f"{args.out.stem}_{wind}{args.out.suffix or '.nc'}"))
@@ -49,10 +74,11 @@ def cmd_modes(args: argparse.Namespace) -> int:
     text = []
     for wind in conditions:
         try:
-            ms = modes(scenario, args.count, wind=wind)
+            ms = modes(scenario, SEARCHED_PER_KIND * args.count, wind=wind)
         except ValueError as exc:
             raise ScenarioError(f"scenario {scenario.name!r}: {exc}") from None
-        entry = {"modes": ms.table(), "warnings": ms.warnings}
+        tables = mode_tables(ms, args.count)
+        entry = {**dataclasses.asdict(tables), "warnings": ms.warnings}
         if wind in outs:
             entry["output"] = str(ms.save(outs[wind]))
         if plot_dir is not None:
@@ -60,11 +86,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
             entry["plot"] = str(plot_modes(ms, plot_dir))
         doc[ms.condition] = entry
-        text.append(f"{scenario.name}: {ms.condition}")
-        text.append(f"{'mode':>4}  {'label':<13} {'f [Hz]':>11} {'period [s]':>11} {'zeta':>8}")
-        for row in entry["modes"]:
-            text.append(f"{row['mode']:>4}  {row['label']:<13} {row['frequency_hz']:>11.5g} "
-                        f"{row['period_s']:>11.5g} {row['damping_ratio']:>8.3g}")
+        text += [f"{scenario.name}: {ms.condition}", *_mode_lines(tables)]
         text += [f"written: {entry[k]}" for k in ("output", "plot") if k in entry]
         text += [f"warning: {w}" for w in ms.warnings]
     if args.json:
