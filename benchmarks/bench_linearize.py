@@ -22,7 +22,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import time  # noqa: E402
 
-from tetherdyn.model.extensible import build_model  # noqa: E402
+from tetherdyn.model.build import build_model  # noqa: E402
 from tetherdyn.scenarios.loader import load_scenario  # noqa: E402
 from tetherdyn.solvers.linearize import compare, linearize  # noqa: E402
 from tetherdyn.solvers.steady import solve_steady  # noqa: E402

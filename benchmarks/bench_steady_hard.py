@@ -24,7 +24,7 @@ from pathlib import Path  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from test_catenary_peer import CASES, OWN, catenary_scenario  # noqa: E402
-from tetherdyn.model.extensible import build_model  # noqa: E402
+from tetherdyn.model.build import build_model  # noqa: E402
 from tetherdyn.scenarios.loader import load_scenario  # noqa: E402
 from tetherdyn.solvers.steady import solve_steady, with_length  # noqa: E402
 

@@ -59,7 +59,7 @@ def _timed_simulate(scenario, **kw):
 
 def our_chain(L: float, N: int, rtol: float = CHAIN_RTOL) -> dict:
     """Our hanging chain: same pulse, same sampling, same frequency extraction."""
-    from tetherdyn.model.extensible import build_model
+    from tetherdyn.model.build import build_model
 
     scenario, s = cases.chain_scenario(L, N, OUT / "chain", rtol=rtol, atol_position=rtol)
     model = build_model(scenario)
@@ -101,7 +101,7 @@ def _top_and_anchor(model, y, t=0.0):
 def our_tether_steady(case: str, N: int, vertical: bool = False) -> dict:
     """Steady state by Newton (``solve_steady``); ``vertical``: from the straight vertical
     tether with continuation in wind speed only (the continuous-cable guess switched off)."""
-    from tetherdyn.model.extensible import build_model
+    from tetherdyn.model.build import build_model
     from tetherdyn.solvers import steady
 
     ref = cases.tether_reference(case)

@@ -32,7 +32,8 @@ from numba import njit
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import cases  # noqa: E402
-from tetherdyn.model.extensible import build_model, evaluate  # noqa: E402
+from tetherdyn.model.build import build_model  # noqa: E402
+from tetherdyn.model.extensible import evaluate  # noqa: E402
 from tetherdyn.numerics.jacobian import (  # noqa: E402
     acceleration_jacobian,
     acceleration_jacobian_analytic,

@@ -6,7 +6,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from scenario_factory import STILL_AIR
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 from tetherdyn.numerics.jacobian import SparseDifferentiator
 from tetherdyn.physics.tether import bending_forces, element_geometry
 from tetherdyn.scenarios.schema import Scenario

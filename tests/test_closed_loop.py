@@ -15,7 +15,7 @@ from tetherdyn.control.closed_loop import (
     set_point,
 )
 from tetherdyn.control.lqr import design_for_scenario
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 from tetherdyn.solvers.simulate import simulate
 from tetherdyn.solvers.steady import solve_steady
 

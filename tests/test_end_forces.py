@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
+from tetherdyn.model.build import build_model
 from tetherdyn.model.end_forces import end_forces
-from tetherdyn.model.extensible import build_model
 from tetherdyn.solvers.simulate import simulate
 from tetherdyn.solvers.steady import solve_steady, steady_state
 

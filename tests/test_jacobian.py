@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 from tetherdyn.numerics.jacobian import (
     acceleration_jacobian_analytic,
     analytic_jacobian_work,

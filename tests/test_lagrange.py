@@ -16,7 +16,7 @@ import pytest
 
 from scenario_factory import tethered_balloon
 from tetherdyn.energy import PARAMETERS, lagrangian_system
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 
 STATES = 100
 TOLERANCE = 1e-9

@@ -9,7 +9,7 @@ from scipy import special
 
 from scenario_factory import hanging_chain, tethered_balloon
 from tetherdyn.errors import IntegrationError
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 from tetherdyn.solvers.simulate import simulate
 from tetherdyn.solvers.steady import solve_steady
 from tetherdyn.validation.modal import axis_modes

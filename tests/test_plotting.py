@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from tetherdyn.io import build_dataset, write_dataset
-from tetherdyn.plotting.run import _scale, plot_run, select_time_indices
+from tetherdyn.plotting.common import unit_scale
+from tetherdyn.plotting.run import plot_run, select_time_indices
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FILES = ["shape_xz.png", "shape_yz.png", "balloon_position.png", "tension.png",
@@ -81,8 +82,8 @@ def test_select_time_indices():
 
 
 def test_length_unit_switches_to_km_above_5_km():
-    assert _scale(np.array([0.0, 4999.0]), "m", 5e3) == (1.0, "m")
-    assert _scale(np.array([0.0, -5001.0, np.nan]), "m", 5e3) == (1e-3, "km")
+    assert unit_scale(np.array([0.0, 4999.0]), "m", 5e3) == (1.0, "m")
+    assert unit_scale(np.array([0.0, -5001.0, np.nan]), "m", 5e3) == (1e-3, "km")
 
 
 # --------------------------------------------------------------------------- axes read right
@@ -132,7 +133,7 @@ def figures(monkeypatch):
             saved.append(fig)
             return _original(fig, path)
 
-        monkeypatch.setattr(module, "_save", capture)
+        monkeypatch.setattr(module, "save_figure", capture)
     return saved
 
 
@@ -176,7 +177,7 @@ def test_run_figures_read_right(tmp_path, figures):
 
 
 def test_responses_are_drawn_as_changes_in_metres_and_noise_is_not_magnified(tmp_path, figures):
-    from tetherdyn.plotting.run import position_floor
+    from tetherdyn.plotting.common import position_floor
 
     ds = ship_run()
     plot_run(ds, tmp_path)
@@ -196,7 +197,7 @@ def test_responses_are_drawn_as_changes_in_metres_and_noise_is_not_magnified(tmp
 
 
 def test_gust_window_is_shaded_and_ship_limits_are_drawn(tmp_path, figures):
-    from tetherdyn.plotting.run import gust_windows
+    from tetherdyn.plotting.common import gust_windows
 
     ds = ship_run()
     assert gust_windows(ds) == [(2.0, 5.0)]

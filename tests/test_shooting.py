@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.model.extensible import build_model
+from tetherdyn.analysis.cable import convergence_study
+from tetherdyn.model.build import build_model
 from tetherdyn.scenarios.schema import PowerLawWind
-from tetherdyn.solvers.shooting import convergence_study, solve_cable
+from tetherdyn.solvers.shooting import solve_cable
 
 
 def _lift(sc, model):

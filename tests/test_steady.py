@@ -9,7 +9,7 @@ import pytest
 
 from scenario_factory import tethered_balloon
 from tetherdyn.cli import main
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 from tetherdyn.numerics.equilibrium import newton
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.solvers import steady

@@ -78,7 +78,7 @@ def test_prose_numbers_come_from_the_scenario():
 
 
 def test_design_wind_peak_is_read_from_the_wind_profile():
-    from tetherdyn.model.extensible import build_model
+    from tetherdyn.model.build import build_model
 
     sc = load_scenario("vhatb-ship", {"tether.elements": 4})
     f = content.scenario_facts(sc, build_model(sc).wind_field)

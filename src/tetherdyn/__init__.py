@@ -29,7 +29,7 @@ _API = {
     "load_scenario": "tetherdyn.scenarios.loader",
     "scenario_to_toml": "tetherdyn.scenarios.loader",
     "Scenario": "tetherdyn.scenarios.schema",
-    "build_model": "tetherdyn.model.extensible",
+    "build_model": "tetherdyn.model.build",
     "simulate": "tetherdyn.solvers.simulate",
     "run": "tetherdyn.control.run_scenario",
     "solve_steady": "tetherdyn.solvers.steady",

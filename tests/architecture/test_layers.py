@@ -66,6 +66,41 @@ def test_no_two_units_import_each_other():
     assert sorted((a, b) for a, b in edges if (b, a) in edges and a < b) == []
 
 
+def _module_cycles(imports) -> list[list[str]]:
+    """Cycles of the module import graph (every import, deferred ones included)."""
+    modules = {m for m, _, _ in imports}
+    graph: dict[str, set[str]] = {}
+    for m, _, t in imports:
+        while t not in modules and "." in t:  # `from pkg.mod import name` names a module
+            t = t.rsplit(".", 1)[0]
+        if t in modules and t != m and not m.startswith(t + "."):  # a package's own __init__
+            graph.setdefault(m, set()).add(t)
+    cycles, state = [], {}
+
+    def visit(node, path):
+        state[node] = "open"
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                cycles.append(path[path.index(nxt):] + [nxt])
+            elif nxt not in state:
+                visit(nxt, path + [nxt])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    return cycles
+
+
+def test_no_import_cycles_between_modules():
+    assert _module_cycles(_imports()) == []
+
+
+def test_the_cycle_check_sees_a_cycle():
+    fake = [("tetherdyn.a", 1, "tetherdyn.b"), ("tetherdyn.b", 1, "tetherdyn.c.f"), ("tetherdyn.c", 1, "tetherdyn.a")]
+    assert _module_cycles(fake) == [["tetherdyn.a", "tetherdyn.b", "tetherdyn.c", "tetherdyn.a"]]
+
+
 def test_the_check_sees_an_upward_import(tmp_path, monkeypatch):
     """The checks above can fail: a physics module importing the solvers is reported."""
     fake = tmp_path / "tetherdyn"

@@ -195,7 +195,8 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
     the interval ``[control].interval``."""
     from tetherdyn.control.design_io import check_fits, load_design  # noqa: PLC0415
     from tetherdyn.control.lqr import design_for_scenario  # noqa: PLC0415
-    from tetherdyn.model.extensible import _resolve_file, build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
+    from tetherdyn.model.extensible import _resolve_file  # noqa: PLC0415
     from tetherdyn.scenarios.schema import Control  # noqa: PLC0415
     from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
 
@@ -232,7 +233,7 @@ def compare_open_closed(scenario, design, *, interval: float = 1.0, steady=None)
     datasets, and the reductions [%] (see :mod:`tetherdyn.control.performance`).
     """
     from tetherdyn.control.performance import critical_parameters, reductions  # noqa: PLC0415
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.solvers.simulate import simulate  # noqa: PLC0415
     from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
 

@@ -286,7 +286,7 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
 def linear_model_of(scenario):
     """The linear model of ``scenario`` about its steady state: closed form for the
     extensible tether, numerical otherwise (:func:`tetherdyn.solvers.linearize.linearize`)."""
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
     from tetherdyn.solvers.steady import has_closed_form  # noqa: PLC0415
 

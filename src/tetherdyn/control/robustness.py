@@ -38,7 +38,7 @@ def off_nominal(scenario, parameter: str, mode: str, value: float):
     ``balloon_mass`` scales the balloon's total mass (envelope + payload + gas) by changing
     the envelope's mass, so the lift gas (and the buoyancy) stays the same.
     """
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
 
     sc = scenario.model_copy(deep=True)
     sc._source_dir = scenario.source_dir

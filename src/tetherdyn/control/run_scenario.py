@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from tetherdyn.control.closed_loop import controller_for
-from tetherdyn.model.extensible import build_model
+from tetherdyn.model.build import build_model
 from tetherdyn.scenarios.schema import Scenario
 from tetherdyn.solvers.simulate import SimulationResult, simulate
 from tetherdyn.solvers.steady import as_scenario

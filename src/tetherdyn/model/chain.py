@@ -26,7 +26,7 @@ import scipy.sparse.linalg as spla
 
 from tetherdyn.environment.wind import WindField
 from tetherdyn.errors import ScenarioError
-from tetherdyn.model.extensible import TetherModel, Workspace, build_model
+from tetherdyn.model.extensible import TetherModel, Workspace, build_extensible_model
 from tetherdyn.model.parameters import tether_properties
 from tetherdyn.physics.base import MOTION_STATIC
 from tetherdyn.physics.chain import link_tensions, node_mobilities
@@ -214,7 +214,7 @@ def build_chain_model(scenario: Scenario, wind_field: WindField | None = None) -
     """
     twin = scenario.model_copy(update={"tether": scenario.tether.model_copy(
         update={"model": TetherKind.extensible, "youngs_modulus": 1.0})})
-    ext = build_model(twin, wind_field)
+    ext = build_extensible_model(twin, wind_field)
     for j in range(ext.n_nodes - 1):
         if not (np.any(ext.dof[j] >= 0) or np.any(ext.dof[j + 1] >= 0)):
             raise ScenarioError(f"element {j + 1} of the inextensible chain joins two driven nodes; "

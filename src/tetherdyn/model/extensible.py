@@ -43,7 +43,6 @@ from tetherdyn.physics.mass import node_acceleration, node_terms
 from tetherdyn.physics.records import Air, BalloonParams, KernelArgs, Nodes, ShipParams, TetherParams, Work
 from tetherdyn.physics.tether import axial_forces, bending_forces, distributed_loads, element_geometry
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
-from tetherdyn.scenarios.schema import TetherModel as TetherKind
 
 SOURCE_BASE, SOURCE_STATIC = 0, 1
 AXES = "xyz"
@@ -375,12 +374,9 @@ def _read_motion_table(path) -> np.ndarray:
     return table
 
 
-def build_model(scenario: Scenario, wind_field: WindField | None = None):
-    """Turn a validated scenario into its model: :class:`TetherModel` (extensible
-    tether) or, for ``tether.model = "inextensible"``, the chain model of :mod:`tetherdyn.model.chain`."""
-    if scenario.tether.model is TetherKind.inextensible:
-        from tetherdyn.model.chain import build_chain_model  # noqa: PLC0415 (optional model, imported on demand)
-        return build_chain_model(scenario, wind_field)
+def build_extensible_model(scenario: Scenario, wind_field: WindField | None = None) -> TetherModel:
+    """The extensible-tether model of a validated scenario (``wind_field`` replaces the
+    scenario's wind); :func:`tetherdyn.model.build.build_model` picks the model kind."""
     env = scenario.environment
     atmosphere = atmosphere_of(env)
     if wind_field is None:

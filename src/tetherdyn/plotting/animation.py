@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.run import _figure, position_floor, readable
+from tetherdyn.plotting.common import new_figure, position_floor, readable
 
 MAX_FRAMES = 120
 FPS = 12
@@ -37,7 +37,7 @@ def _frames(ds, max_frames: int):
     dlim = _limits(d[:, :, :2], floor)
     name = ds.attrs.get("scenario_name", "")
     for k, i in enumerate(idx):
-        fig, (ax, ad) = _figure(2, name, f"t = {t[i]:.0f} s", height=6.0, ncols=True)
+        fig, (ax, ad) = new_figure(2, name, f"t = {t[i]:.0f} s", height=6.0, ncols=True)
         ax.plot(r[i, :, 0] * f, r[i, :, 2] * f, "-", color="C0", lw=2)
         ax.plot(r[i, -1, 0] * f, r[i, -1, 2] * f, "o", color="C3", ms=9)
         ax.set_xlim(*xlim)

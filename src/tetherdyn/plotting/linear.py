@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.run import _KM_ABOVE, _KN_ABOVE, _figure, _save, _scale, readable
+from tetherdyn.plotting.common import KM_ABOVE, KN_ABOVE, new_figure, readable, save_figure, unit_scale
 
 
 def plot_steady(report, outdir) -> list[Path]:
@@ -20,8 +20,8 @@ def plot_steady(report, outdir) -> list[Path]:
     outdir.mkdir(parents=True, exist_ok=True)
     name = report.scenario_name
     r, r0 = report.positions, report.still_air_positions
-    factor, unit = _scale(np.concatenate([r.ravel(), r0.ravel()]), "m", _KM_ABOVE)
-    fig, (ax_x, ax_y) = _figure(2, name, "steady state (true scale)", height=5.5, ncols=True)
+    factor, unit = unit_scale(np.concatenate([r.ravel(), r0.ravel()]), "m", KM_ABOVE)
+    fig, (ax_x, ax_y) = new_figure(2, name, "steady state (true scale)", height=5.5, ncols=True)
     for ax, a, what in ((ax_x, 0, "x"), (ax_y, 1, "y")):
         ax.plot(r[:, a] * factor, r[:, 2] * factor, ".-", lw=2.5, label="steady wind")
         ax.plot(r0[:, a] * factor, r0[:, 2] * factor, "k--", lw=1.0, zorder=3, label="still air")
@@ -31,11 +31,11 @@ def plot_steady(report, outdir) -> list[Path]:
         ax.set_ylabel(f"z [{unit}]")
         readable(ax)
     ax_x.legend(fontsize="small")
-    files = [_save(fig, outdir / "steady_shape.png")]
+    files = [save_figure(fig, outdir / "steady_shape.png")]
 
     zm = 0.5 * (r[1:, 2] + r[:-1, 2]) * factor
-    tf, tunit = _scale(report.tension, "N", _KN_ABOVE)
-    fig, (ax, ax_s) = _figure(2, name, "steady tension and stress", height=5.0, ncols=True)
+    tf, tunit = unit_scale(report.tension, "N", KN_ABOVE)
+    fig, (ax, ax_s) = new_figure(2, name, "steady tension and stress", height=5.0, ncols=True)
     ax.plot(report.still_air_tension * tf, zm, "k--", lw=1.0, label="still air")
     ax.plot(report.tension * tf, zm, ".-", label="steady wind")
     ax.set_xlabel(f"tension [{tunit}]")
@@ -47,7 +47,7 @@ def plot_steady(report, outdir) -> list[Path]:
     ax_s.legend(fontsize="small", loc="upper left")
     for a in (ax, ax_s):
         readable(a)
-    files.append(_save(fig, outdir / "steady_tension.png"))
+    files.append(save_figure(fig, outdir / "steady_tension.png"))
     return files
 
 
@@ -69,7 +69,7 @@ def plot_modes(modeset, outdir, count: int | None = None) -> Path:
     FigureCanvasAgg(fig)
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharey=True).ravel())
     r = modeset.positions
-    factor, unit = _scale(r, "m", _KM_ABOVE)
+    factor, unit = unit_scale(r, "m", KM_ABOVE)
     d = np.diff(r, axis=0)
     tangent = np.vstack([d[:1], 0.5 * (d[1:] + d[:-1]), d[-1:]])
     tangent /= np.maximum(np.linalg.norm(tangent, axis=1), 1e-300)[:, None]
@@ -96,4 +96,4 @@ def plot_modes(modeset, outdir, count: int | None = None) -> Path:
         ax.grid(True, alpha=0.3)
         readable(ax)
     fig.suptitle(f"{modeset.scenario_name}: mode shapes, {modeset.condition}")
-    return _save(fig, outdir / f"modes_{modeset.condition.replace(' ', '_')}.png")
+    return save_figure(fig, outdir / f"modes_{modeset.condition.replace(' ', '_')}.png")

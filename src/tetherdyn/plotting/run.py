@@ -18,10 +18,21 @@ import xarray as xr
 
 from tetherdyn.errors import ScenarioError
 from tetherdyn.io.results import read_dataset
+from tetherdyn.plotting.common import (
+    KM_ABOVE,
+    KN_ABOVE,
+    force_floor,
+    format_quantity,
+    new_figure,
+    plot_series,
+    position_floor,
+    readable,
+    save_figure,
+    shade_gusts,
+    unit_scale,
+)
 
 DEFAULT_SHAPE_COUNT = 6
-_KM_ABOVE = 5e3  # m
-_KN_ABOVE = 1e4  # N
 _MARK_NODES_UP_TO = 50  # shapes with more nodes are drawn as plain lines
 
 
@@ -134,8 +145,8 @@ def _plot_shape(ds: xr.Dataset, idx: np.ndarray, horizontal: str, path: Path, na
     pos = ds["position"].isel(time=idx)
     h, z = pos.sel(xyz=horizontal).values, pos.sel(xyz="z").values
     h0 = ds["position"].isel(time=0).sel(xyz=horizontal).values
-    factor, unit = _scale(np.concatenate([h.ravel(), z.ravel()]), "m", _KM_ABOVE)
-    fig, (ax, ad) = _figure(2, name, f"tether shape, {horizontal}-z plane", height=5.5,
+    factor, unit = unit_scale(np.concatenate([h.ravel(), z.ravel()]), "m", KM_ABOVE)
+    fig, (ax, ad) = new_figure(2, name, f"tether shape, {horizontal}-z plane", height=5.5,
                             ncols=True)
     colours = mpl.colormaps["viridis"](np.linspace(0.0, 0.9, len(idx)))
     marker = "." if ds.sizes["node"] <= _MARK_NODES_UP_TO else None
@@ -150,38 +161,38 @@ def _plot_shape(ds: xr.Dataset, idx: np.ndarray, horizontal: str, path: Path, na
     readable(ax)
     readable(ad, floor_x=position_floor(ds))
     ax.legend(title="time", fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _plot_top_node(ds: xr.Dataset, path: Path, name: str) -> Path:
     """Deviation of the top node (where the balloon attaches) from t = 0, per axis [m]."""
     top = ds["position"].isel(node=-1)
-    fig, axes = _figure(3, name, "balloon position (top node): deviation from t = 0", height=7.0)
+    fig, axes = new_figure(3, name, "balloon position (top node): deviation from t = 0", height=7.0)
     for ax, comp in zip(axes, ("x", "y", "z")):
         values = top.sel(xyz=comp).values
-        _series(ax, ds, [(values - values[0], None)],
-                f"{comp} - {_quantity(values[0], 'm')} [m]")
+        plot_series(ax, ds, [(values - values[0], None)],
+                f"{comp} - {format_quantity(values[0], 'm')} [m]")
         readable(ax, floor_y=position_floor(ds))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _plot_tension(ds: xr.Dataset, path: Path, name: str) -> Path:
     """Change of the tension at the top (element N) and at the base (element 1) from t = 0,
     one panel each (their levels differ by far more than their changes)."""
-    fig, axes = _figure(2, name, "tether tension: change from t = 0", height=5.5)
+    fig, axes = new_figure(2, name, "tether tension: change from t = 0", height=5.5)
     for ax, key, what in zip(axes, ("top_tension", "base_tension"), ("top (element N)", "base (element 1)")):
         v = ds[key].values
-        factor, unit = _scale(v - v[0], "N", _KN_ABOVE)
-        _series(ax, ds, [((v - v[0]) * factor, None)],
-                f"{what}\n- {_quantity(v[0], 'N')} [{unit}]")
+        factor, unit = unit_scale(v - v[0], "N", KN_ABOVE)
+        plot_series(ax, ds, [((v - v[0]) * factor, None)],
+                f"{what}\n- {format_quantity(v[0], 'N')} [{unit}]")
         readable(ax, floor_y=force_floor(v) * factor)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _plot_max_stress(ds: xr.Dataset, path: Path, name: str) -> Path:
     """Change from t = 0 of the maximum longitudinal (axial + bending) and maximum axial
     stress over the tether [MPa]; the bending share is their difference."""
-    fig, (ax,) = _figure(1, name, "maximum tether stress: change from t = 0")
+    fig, (ax,) = new_figure(1, name, "maximum tether stress: change from t = 0")
     sl, sa = ds["max_longitudinal_stress"].values, ds["max_axial_stress"].values
     t = ds["time"].values
     ax.plot(t, (sl - sl[0]) * 1e-6, lw=2.5, color="C0",
@@ -192,110 +203,4 @@ def _plot_max_stress(ds: xr.Dataset, path: Path, name: str) -> Path:
     ax.legend(fontsize="small")
     shade_gusts(ax, ds)
     readable(ax, floor_y=force_floor(sl) * 1e-6)
-    return _save(fig, path)
-
-
-# --------------------------------------------------------------------------- common bits
-def _scale(values: np.ndarray, unit: str, kilo_above: float) -> tuple[float, str]:
-    """(factor, unit label): kilo-units when the largest finite |value| exceeds ``kilo_above``."""
-    finite = np.abs(values[np.isfinite(values)])
-    if finite.size and finite.max() > kilo_above:
-        return 1e-3, f"k{unit}"
-    return 1.0, unit
-
-
-def _figure(nrows: int, name: str, what: str, xlabel: str = "time [s]", height: float = 4.0,
-            ncols: bool = False):
-    """A Figure on an Agg canvas: ``nrows`` gridded axes sharing x (side by side sharing y
-    when ``ncols``), titled "name: what"."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(8.0, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    if ncols:
-        axes = fig.subplots(1, nrows, sharey=True, squeeze=False)[0]
-    else:
-        axes = fig.subplots(nrows, 1, sharex=True, squeeze=False)[:, 0]
-        axes[-1].set_xlabel(xlabel)
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-    fig.suptitle(f"{name}: {what}" if name else what)
-    return fig, axes
-
-
-def _quantity(value: float, unit: str) -> str:
-    """A value with an SI prefix for a label: 19999.8 m -> '20.00 km', 1.16e7 N -> '11.61 MN'."""
-    for factor, prefix in ((1e9, "G"), (1e6, "M"), (1e3, "k")):
-        if abs(value) >= factor:
-            return f"{value / factor:.4g} {prefix}{unit}"
-    return f"{value:.4g} {unit}"
-
-
-def position_floor(ds: xr.Dataset) -> float:
-    """Smallest axis span [m] for positions: the integrator's default position tolerance,
-    1e-6 of the tether's extent (Simulation.atol_position) - anything smaller is noise."""
-    r = ds["position"].values[0]
-    return max(1e-6 * float(np.linalg.norm(r[-1] - r[0])), 1e-9)
-
-
-def force_floor(values: np.ndarray) -> float:
-    """Smallest axis span for a force or stress: 1e-5 of its level (ten times the default
-    relative tolerance, 1e-6) - changes below it are integration noise."""
-    return max(1e-5 * float(np.max(np.abs(values))), 1e-12)
-
-
-def readable(ax, floor_x: float | None = None, floor_y: float | None = None) -> None:
-    """Plain tick labels (no offset, no scientific multiplier) and, where the data span less
-    than ``floor``, an axis span of ``floor`` centred on them (noise is not magnified)."""
-    for axis, floor, lim, setter in ((ax.xaxis, floor_x, ax.get_xlim, ax.set_xlim),
-                                     (ax.yaxis, floor_y, ax.get_ylim, ax.set_ylim)):
-        if axis.get_scale() != "linear":
-            continue
-        fmt = axis.get_major_formatter()
-        if hasattr(fmt, "set_useOffset"):
-            fmt.set_useOffset(False)
-            fmt.set_scientific(False)
-        if floor is not None:
-            lo, hi = lim()
-            if hi - lo < floor:
-                mid = 0.5 * (lo + hi)
-                setter(mid - 0.5 * floor, mid + 0.5 * floor)
-
-
-def gust_windows(ds: xr.Dataset) -> list[tuple[float, float]]:
-    """(start, end) [s] of each gust of the run's scenario (from its stored TOML)."""
-    import tomllib
-
-    try:
-        gusts = tomllib.loads(ds.attrs.get("scenario_toml", "")).get("environment", {}).get("gusts", [])
-    except tomllib.TOMLDecodeError:
-        return []
-    return [(float(g["start"]), float(g["start"]) + float(g["duration"])) for g in gusts
-            if "start" in g and "duration" in g]
-
-
-def shade_gusts(ax, ds: xr.Dataset) -> None:
-    """Shade the gust windows on a time axis (the step's rise for a step)."""
-    for k, (a, b) in enumerate(gust_windows(ds)):
-        ax.axvspan(a, b, color="0.85", alpha=0.6, lw=0, zorder=0,
-                   label="gust window" if k == 0 else None)
-
-
-def _series(ax, ds: xr.Dataset, lines: list[tuple[np.ndarray, str | None]], ylabel: str) -> None:
-    """Plot time series against ``ds.time`` [s], gust windows shaded; a legend when the
-    lines are labelled."""
-    t = ds["time"].values
-    marker = "." if t.size == 1 else None
-    shade_gusts(ax, ds)
-    for values, label in lines:
-        ax.plot(t, values, marker=marker, label=label)
-    ax.set_ylabel(ylabel)
-    if any(label for _, label in lines):
-        ax.legend(fontsize="small")
-
-
-def _save(fig, path: Path) -> Path:
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path)

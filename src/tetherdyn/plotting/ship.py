@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.run import _figure, _save, position_floor, readable, shade_gusts
+from tetherdyn.plotting.common import new_figure, position_floor, readable, save_figure, shade_gusts
 
 
 def ship_limits(ds):
@@ -33,7 +33,7 @@ def plot_ship(ds, path: Path, name: str = "") -> Path:
     r = ds["position"].values[:, 0, :2]
     v = ds["velocity"].values[:, 0, :2]
     f = ds["thrust"].values[:, :2]
-    fig, (ax_r, ax_v, ax_f) = _figure(3, name, "ship (base node): displacement, speed, thrust",
+    fig, (ax_r, ax_v, ax_f) = new_figure(3, name, "ship (base node): displacement, speed, thrust",
                                       height=7.5)
     for a, (axis, style) in enumerate((("x", "-"), ("y", "--"))):
         ax_r.plot(t, r[:, a] - r[0, a], style, label=axis)
@@ -57,4 +57,4 @@ def plot_ship(ds, path: Path, name: str = "") -> Path:
     if saturated.any():
         ax_f.set_title(f"thrust at its limit in {100 * saturated.mean():.0f} % of the samples",
                        fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path)

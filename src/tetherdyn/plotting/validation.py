@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.run import _figure, _save
+from tetherdyn.plotting.common import new_figure, save_figure
 
 
 def _title(result) -> str:
@@ -22,7 +22,7 @@ def _title(result) -> str:
 def plot_mode_shapes(result, path: Path) -> Path:
     """Lateral mode shapes at the nodes (markers) and the reference curves, against s."""
     d = result.data
-    fig, (ax,) = _figure(1, "", _title(result), "lateral displacement (max = 1)", height=5.0)
+    fig, (ax,) = new_figure(1, "", _title(result), "lateral displacement (max = 1)", height=5.0)
     for k, (shape, exact) in enumerate(zip(d["shapes"], d["theory_shapes"])):
         colour = f"C{k}"
         f_model, f_theory = d["omega"][k] / (2 * np.pi), d["theory_omega"][k] / (2 * np.pi)
@@ -31,7 +31,7 @@ def plot_mode_shapes(result, path: Path) -> Path:
         ax.plot(shape, d["s"], ".", color=colour, label=f"mode {k + 1} model, {f_model:.4g} Hz")
     ax.set_ylabel("distance from the free end s [m]")
     ax.legend(fontsize="small", title=d["model_label"])
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_convergence(result, path: Path) -> Path:
@@ -39,7 +39,7 @@ def plot_convergence(result, path: Path) -> Path:
     one line style per model (the part of a label before ':')."""
     d = result.data
     n = np.asarray(d["elements"], float)
-    fig, (ax,) = _figure(1, "", _title(result), "elements N", height=5.0)
+    fig, (ax,) = new_figure(1, "", _title(result), "elements N", height=5.0)
     groups = list(dict.fromkeys(label.split(":")[0] for label in d["errors"]))
     for label, err in d["errors"].items():
         style = ("o-", "s--", "^:")[groups.index(label.split(":")[0]) % 3]
@@ -48,14 +48,14 @@ def plot_convergence(result, path: Path) -> Path:
     ax.loglog(n, ref, "k-", lw=0.6, label=f"slope -{d['order']:g}")
     ax.set_ylabel("|error| (relative, or max shape deviation)")
     ax.legend(fontsize="small", ncol=2)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_arrivals(result, path: Path) -> Path:
     """Arrival time of the pulse peak at each measured node against the theoretical line,
     and the difference."""
     d = result.data
-    fig, (ax, ax_diff) = _figure(2, "", _title(result), d["label"], height=6.0)
+    fig, (ax, ax_diff) = new_figure(2, "", _title(result), d["label"], height=6.0)
     s = np.asarray(d["position"])
     theory = (s - d["start"]) / d["theory_speed"]
     ax.plot(s, d["arrival"], ".", label="model (peak of the node's record)")
@@ -67,14 +67,14 @@ def plot_arrivals(result, path: Path) -> Path:
                  label=f"lag of the lumped line's dispersion, {d['dispersion']:.3g} of the time")
     ax_diff.set_ylabel("difference [ms]")
     ax_diff.legend(fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_checks(result, path: Path) -> Path:
     """Each check's error as a fraction of its tolerance (the band |error| <= tolerance
     passes), labelled with the theory and model values."""
     checks = result.checks
-    fig, (ax,) = _figure(1, "", _title(result), "error / tolerance", height=1.2 + 0.45 * len(checks))
+    fig, (ax,) = new_figure(1, "", _title(result), "error / tolerance", height=1.2 + 0.45 * len(checks))
     y = np.arange(len(checks))[::-1]
     ratio = np.array([c.error / c.tolerance for c in checks])
     ax.axvspan(-1.0, 1.0, color="C2", alpha=0.15, label="|error| <= tolerance")
@@ -87,7 +87,7 @@ def plot_checks(result, path: Path) -> Path:
     ax.set_xlim(-1.5, 1.5)
     ax.set_ylim(-0.7, len(checks) - 0.3)
     ax.legend(fontsize="small", loc="lower right", title=result.data.get("note"), title_fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_tensioned_beam(result, path: Path) -> Path:
@@ -95,30 +95,30 @@ def plot_tensioned_beam(result, path: Path) -> Path:
     d = result.data
     p = np.asarray(d["parameter"], float)
     shown = np.where(p > 0, p, d["curve_parameter"][0])  # T = 0 drawn at the left edge
-    fig, (ax,) = _figure(1, "", _title(result),
+    fig, (ax,) = new_figure(1, "", _title(result),
                          f"T L^2 / EI (T = 0 drawn at {d['curve_parameter'][0]:g})")
     for k in range(d["model"].shape[1]):
         ax.loglog(d["curve_parameter"], d["curve"][:, k], "-", color=f"C{k}", label=f"f{k + 1} theory")
         ax.loglog(shown, d["model"][:, k], "o", color=f"C{k}", label=f"f{k + 1} model")
     ax.set_ylabel("frequency / pinned-pinned beam frequency")
     ax.legend(fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_decay(result, path: Path) -> Path:
     """Each analysed free-decay record of a case, one panel each."""
     records = result.data["records"]
-    fig, axes = _figure(len(records), "", _title(result), height=2.6 * len(records) + 1.0)
+    fig, axes = new_figure(len(records), "", _title(result), height=2.6 * len(records) + 1.0)
     for ax, (label, t, x, decay) in zip(axes, records):
         _decay_panel(ax, label, t, x, decay)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_decay_record(t, x, decay, path: Path, title: str) -> Path:
     """One free-decay record (``tetherdyn identify-damping --plot``)."""
-    fig, (ax,) = _figure(1, "", title, height=4.0)
+    fig, (ax,) = new_figure(1, "", title, height=4.0)
     _decay_panel(ax, "record", t, x, decay)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def decay_envelope(t, decay) -> tuple[float, np.ndarray]:
@@ -138,7 +138,7 @@ def decay_envelope(t, decay) -> tuple[float, np.ndarray]:
 
 def _decay_panel(ax, label: str, t, x, decay, unit: str = "m") -> None:
     """The record, the crests used and the fitted exponential envelope (see decay_envelope)."""
-    from tetherdyn.plotting.run import readable  # noqa: PLC0415
+    from tetherdyn.plotting.common import readable  # noqa: PLC0415
 
     ax.plot(t, x, lw=0.8, label=label)
     ax.plot(decay.extremum_times, decay.extremum_values, "k.", ms=5, label="crests used")
@@ -153,12 +153,12 @@ def _decay_panel(ax, label: str, t, x, decay, unit: str = "m") -> None:
 def plot_responses(result, path: Path) -> Path:
     """Deviations from the steady state against time, linear and nonlinear, one panel per
     output, with their difference on a second axis."""
-    from tetherdyn.plotting.run import readable  # noqa: PLC0415
+    from tetherdyn.plotting.common import readable  # noqa: PLC0415
 
     d = result.data
     names = d["outputs"]
     units = d.get("units") or [output_unit(name) for name in names]
-    fig, axes = _figure(len(names), "", _title(result), height=2.4 * len(names) + 1.0)
+    fig, axes = new_figure(len(names), "", _title(result), height=2.4 * len(names) + 1.0)
     for k, (ax, name, unit) in enumerate(zip(axes, names, units)):
         ax.plot(d["time"], d["nonlinear"][:, k], lw=1.5, label="nonlinear")
         ax.plot(d["time"], d["linear"][:, k], "--", lw=1.0, label="linear")
@@ -169,7 +169,7 @@ def plot_responses(result, path: Path) -> Path:
         readable(ax)
         readable(diff)
     axes[0].legend(fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def output_unit(name: str) -> str:
@@ -183,10 +183,10 @@ def output_unit(name: str) -> str:
 def plot_catenary(result, path: Path) -> Path:
     """Model nodes on the reference elastic catenary in the x-z plane (equal axes)."""
     d = result.data
-    fig, (ax,) = _figure(1, "", _title(result), "x [m]", height=5.0)
+    fig, (ax,) = new_figure(1, "", _title(result), "x [m]", height=5.0)
     ax.plot(d["theory"][:, 0], d["theory"][:, 1], "k-", lw=1.0, label="Irvine's elastic catenary")
     ax.plot(d["model_nodes"][:, 0], d["model_nodes"][:, 2], "o", ms=4, mfc="none", label=d["label"])
     ax.set_aspect("equal")
     ax.set_ylabel("z [m]")
     ax.legend(fontsize="small", loc="lower right")
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -458,7 +458,7 @@ def _state_space(model, so: _SecondOrder, n_control: int):
 
 
 def _as_model(source):
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.solvers.steady import as_scenario  # noqa: PLC0415
 
     if hasattr(source, "rhs_into"):

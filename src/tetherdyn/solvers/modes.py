@@ -200,7 +200,7 @@ def modes(source, count: int = 10, *, wind: str = "design", method: str = "auto"
 
     ``method`` is the linearisation route (:func:`tetherdyn.solvers.linearize.linearize`).
     """
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
     from tetherdyn.solvers.steady import as_scenario  # noqa: PLC0415
 

@@ -31,8 +31,9 @@ from tetherdyn.errors import IntegrationError, ScenarioError
 from tetherdyn.io.checkpoint import PREFIX, Checkpoint
 from tetherdyn.io.results import build_dataset, read_dataset, write_dataset
 from tetherdyn.jit_cache import Stopwatch
+from tetherdyn.model.build import build_model
 from tetherdyn.model.end_forces import end_force_series
-from tetherdyn.model.extensible import TetherModel, build_model, evaluate
+from tetherdyn.model.extensible import TetherModel, evaluate
 from tetherdyn.model.lift import check_lift, lift_balance
 from tetherdyn.numerics.jacobian import (
     acceleration_jacobian_analytic,

@@ -42,6 +42,7 @@ from tetherdyn.model.extensible import TetherModel
 from tetherdyn.numerics.equilibrium import Equations, Outcome, continuation, newton
 from tetherdyn.numerics.jacobian import SparseDifferentiator
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+from tetherdyn.solvers.shooting import solve_cable
 
 HELD_BASES = (BaseKind.fixed, BaseKind.prescribed, BaseKind.ship)
 SOFT_STRAIN = 0.05  # strain of the force scale on the soft tether that starts the EA continuation
@@ -189,7 +190,6 @@ def _cable_guess(model: TetherModel, wind: WindField) -> np.ndarray | None:
     """q sampled from the continuous cable (balloon over a held base), or None."""
     if not _balloon_over_held_base(model):
         return None
-    from tetherdyn.solvers.shooting import solve_cable  # noqa: PLC0415 (shooting imports this module)
 
     cable = solve_cable(model.scenario, wind=wind, rtol=1e-7)
     if not cable.converged:  # a cable hanging in a U below the balloon, taut throughout?
@@ -329,7 +329,7 @@ class _Attempts:
 
     def length(self) -> Outcome | None:
         """A shorter tether solved first, then its length raised to the true one."""
-        from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+        from tetherdyn.model.build import build_model  # noqa: PLC0415
 
         model = self.p.model
         full = model.tether.length
@@ -695,7 +695,7 @@ def steady_state(source, *, model: TetherModel | None = None, q0: np.ndarray | N
     nodes below the sea surface z = 0 when the base is at sea (:func:`base_at_sea`); a
     ship thrust above ``base.ship.max_thrust``.
     """
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.scenarios.loader import scenario_to_toml  # noqa: PLC0415
 
     scenario = as_scenario(source) if model is None else model.scenario
@@ -784,7 +784,7 @@ def length_for_altitude(source, target: float, *, tol: float = 0.01,
     solve starts from the previous shape scaled to the new length. Raises ValueError
     when the target is not reached (e.g. above what the lift can hold).
     """
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
 
     scenario = as_scenario(source)
     if scenario.top.kind is TopKind.pinned:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tetherdyn.model.extensible import TetherModel, build_model
+from tetherdyn.model.build import build_model
+from tetherdyn.model.extensible import TetherModel
 from tetherdyn.physics.stresses import bore_pressure, hoop_stress
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.scenarios.schema import Scenario

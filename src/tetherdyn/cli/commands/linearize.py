@@ -32,7 +32,7 @@ def cmd_linearize(args: argparse.Namespace) -> int:
                        default=args.out is None)
     import numpy as np
 
-    from tetherdyn.model.extensible import build_model
+    from tetherdyn.model.build import build_model
     from tetherdyn.solvers.linearize import compare, linearize
     from tetherdyn.solvers.steady import has_closed_form, solve_steady
 

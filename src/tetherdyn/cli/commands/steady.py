@@ -65,7 +65,7 @@ def cmd_steady(args: argparse.Namespace) -> int:
                                 default_output(scenario.name, "_steady_plots"), folder=True,
                                 default=not args.plot)
     from tetherdyn.jit_cache import MODEL_KERNELS
-    from tetherdyn.model.extensible import build_model
+    from tetherdyn.model.build import build_model
     from tetherdyn.solvers.steady import initial_guess, length_for_altitude, steady_state
 
     announce_compile(MODEL_KERNELS)
@@ -97,7 +97,7 @@ def cmd_steady(args: argparse.Namespace) -> int:
     summary = report.summary()
     doc.update(summary)
     if args.convergence:
-        from tetherdyn.solvers.shooting import convergence_study
+        from tetherdyn.analysis.cable import convergence_study
 
         try:
             doc["convergence"] = convergence_study(scenario).as_dict()
