@@ -97,7 +97,8 @@ def test_no_import_cycles_between_modules():
 
 
 def test_the_cycle_check_sees_a_cycle():
-    fake = [("tetherdyn.a", 1, "tetherdyn.b"), ("tetherdyn.b", 1, "tetherdyn.c.f"), ("tetherdyn.c", 1, "tetherdyn.a")]
+    fake = [("tetherdyn.a", 1, "tetherdyn.b"), ("tetherdyn.b", 1, "tetherdyn.c.f"),
+            ("tetherdyn.c", 1, "tetherdyn.a")]
     assert _module_cycles(fake) == [["tetherdyn.a", "tetherdyn.b", "tetherdyn.c", "tetherdyn.a"]]
 
 
