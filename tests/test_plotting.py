@@ -127,11 +127,11 @@ def figures(monkeypatch):
 
     saved = []
     for module in (base, linear, ship, study, validation):
-        original = module._save
+        original = module.save_figure
 
-        def capture(fig, path, _original=original):
+        def capture(fig, path, *dpi, _original=original):
             saved.append(fig)
-            return _original(fig, path)
+            return _original(fig, path, *dpi)
 
         monkeypatch.setattr(module, "save_figure", capture)
     return saved

@@ -20,15 +20,21 @@ def unit_scale(values: np.ndarray, unit: str, kilo_above: float) -> tuple[float,
     return 1.0, unit
 
 
-def new_figure(nrows: int, name: str, what: str, xlabel: str = "time [s]", height: float = 4.0,
-            ncols: bool = False):
-    """A Figure on an Agg canvas: ``nrows`` gridded axes sharing x (side by side sharing y
-    when ``ncols``), titled "name: what"."""
+def blank_figure(width: float, height: float):
+    """An empty Figure of ``width`` x ``height`` inches on an Agg canvas (constrained layout)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 (matplotlib on use)
     from matplotlib.figure import Figure  # noqa: PLC0415
 
-    fig = Figure(figsize=(8.0, height), layout="constrained")
+    fig = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(fig)
+    return fig
+
+
+def new_figure(nrows: int, name: str, what: str, xlabel: str = "time [s]", height: float = 4.0,
+               ncols: bool = False):
+    """A Figure on an Agg canvas: ``nrows`` gridded axes sharing x (side by side sharing y
+    when ``ncols``), titled "name: what"."""
+    fig = blank_figure(8.0, height)
     if ncols:
         axes = fig.subplots(1, nrows, sharey=True, squeeze=False)[0]
     else:
@@ -111,7 +117,9 @@ def plot_series(ax, ds: xr.Dataset, lines: list[tuple[np.ndarray, str | None]], 
         ax.legend(fontsize="small")
 
 
-def save_figure(fig, path: Path) -> Path:
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+def save_figure(fig, path: Path, dpi: int = 120) -> Path:
+    """Write ``fig`` to ``path`` (folders made as needed) at ``dpi``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
     return path

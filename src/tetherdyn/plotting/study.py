@@ -12,7 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.common import force_floor, position_floor, readable, shade_gusts
+from tetherdyn.plotting.common import (
+    blank_figure,
+    force_floor,
+    position_floor,
+    readable,
+    save_figure,
+    shade_gusts,
+)
 
 MPA = 1e-6
 DYNAMIC_RANGE = 1e-4  # smallest |G| shown in a Bode panel, relative to its peak
@@ -23,20 +30,15 @@ LOOP_STYLE = {"open": ("0.45", "-", 3.0, "open loop (trim thrust held)"),
               "cheap-control": ("tab:red", ":", 1.6, "closed loop, cheap-control LQR")}
 
 
-def new_figure(nrows: int, ncols: int = 1, width: float = 10.0, height: float = 3.0):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height * nrows), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+STUDY_DPI = 150  # the report shows these figures at full width
 
 
-def save_figure(fig, path: Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150)
-    return path
+def _figure(nrows: int, width: float = 10.0, height: float = 3.0):
+    return blank_figure(width, height * nrows)
+
+
+def _save(fig, path: Path) -> Path:
+    return save_figure(fig, path, STUDY_DPI)
 
 
 def _style(loop: str):
@@ -49,7 +51,7 @@ def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Pat
     import matplotlib as mpl
 
     with mpl.rc_context({"font.size": FONT}):
-        fig = new_figure(1, height=5.5)
+        fig = _figure(1, height=5.5)
         ax, ax2 = fig.subplots(1, 2, sharey=True, gridspec_kw={"width_ratios": [2, 1]})
         z = profile["altitude_m"] / 1e3
         ax.plot(profile["longitudinal_Pa"] * MPA, z, lw=3.0, color="C0",
@@ -72,7 +74,7 @@ def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Pat
         for a in (ax, ax2):
             readable(a)
         fig.suptitle("steady state in the design wind: wall stresses and strength along the tether")
-        return save_figure(fig, path)
+        return _save(fig, path)
 
 
 SENSITIVITY_KEYS = (("balloon_altitude_m", "altitude change [m]", 1.0),
@@ -89,7 +91,7 @@ def plot_sensitivity(rows_by_parameter: dict, path: Path, nominal: dict | None =
 
     with mpl.rc_context({"font.size": FONT}):
         ncols = len(rows_by_parameter)
-        fig = new_figure(len(SENSITIVITY_KEYS), width=10.0, height=2.3)
+        fig = _figure(len(SENSITIVITY_KEYS), width=10.0, height=2.3)
         axes = np.atleast_2d(fig.subplots(len(SENSITIVITY_KEYS), ncols, squeeze=False, sharex="col"))
         for j, (name, rows) in enumerate(rows_by_parameter.items()):
             x = np.array([r["value"] for r in rows])
@@ -107,7 +109,7 @@ def plot_sensitivity(rows_by_parameter: dict, path: Path, nominal: dict | None =
             axes[0, j].set_title(f"{name} (nominal {ref['value']:g})", fontsize="medium")
             axes[-1, j].set_xlabel(f"{name} [-]")
         fig.suptitle("steady-state sensitivity: change from the nominal design")
-        return save_figure(fig, path)
+        return _save(fig, path)
 
 
 def position_floor_m(row: dict) -> float:
@@ -125,7 +127,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
     period = 2 * np.pi / omega
     with mpl.rc_context({"font.size": FONT}):
         panels = fr["panels"]
-        fig = new_figure(len(panels), width=10.0, height=2.8)
+        fig = _figure(len(panels), width=10.0, height=2.8)
         axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
         for ax, p in zip(axes, panels):
             # below DYNAMIC_RANGE of the peak: roll-off nobody designs for, left out
@@ -141,7 +143,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
         axes[-1].set_xlabel("period 2 pi / omega [s]")
         axes[-1].invert_xaxis()
         fig.suptitle("frequency response from wind-band offsets to the critical parameters")
-        return save_figure(fig, path)
+        return _save(fig, path)
 
 
 def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | None = None) -> Path:
@@ -153,7 +155,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
     with mpl.rc_context({"font.size": FONT}):
         has_thrust = any("thrust" in ds for ds in datasets.values())
         n = 4 if has_thrust else 3
-        fig = new_figure(n, width=10.0, height=2.1)
+        fig = _figure(n, width=10.0, height=2.1)
         axes = fig.subplots(n, 1, sharex=True)
         first = next(iter(datasets.values()))
         for loop, ds in datasets.items():
@@ -190,7 +192,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
             ax.legend(fontsize="x-small", loc="center left", bbox_to_anchor=(1.01, 0.5))
             readable(ax, floor_y=floor)
         fig.suptitle(title)
-        return save_figure(fig, path)
+        return _save(fig, path)
 
 
 def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
@@ -204,7 +206,7 @@ def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
     peak = int(np.argmax(np.abs(z - z[0])))
     idx = np.unique(np.r_[np.linspace(0, len(t) - 1, count).round().astype(int), peak])
     with mpl.rc_context({"font.size": FONT}):
-        fig = new_figure(1, width=10.0, height=5.5)
+        fig = _figure(1, width=10.0, height=5.5)
         axz, adx, ady = fig.subplots(1, 3, sharey=True, gridspec_kw={"width_ratios": [1, 2, 2]})
         colours = mpl.colormaps["viridis"](np.linspace(0.0, 0.9, len(idx)))
         for i, c in zip(idx, colours):
@@ -226,7 +228,7 @@ def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
         readable(ady, floor_x=floor)
         ady.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.suptitle(title)
-        return save_figure(fig, path)
+        return _save(fig, path)
 
 
 def plot_reductions(rows: list[dict], thesis: dict, path: Path) -> Path:
@@ -235,7 +237,7 @@ def plot_reductions(rows: list[dict], thesis: dict, path: Path) -> Path:
     import matplotlib as mpl
 
     with mpl.rc_context({"font.size": FONT}):
-        fig = new_figure(1, width=10.0, height=4.5)
+        fig = _figure(1, width=10.0, height=4.5)
         ax = fig.subplots()
         labels = [r["label"] for r in rows]
         x = np.arange(len(rows))
@@ -248,4 +250,4 @@ def plot_reductions(rows: list[dict], thesis: dict, path: Path) -> Path:
         ax.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
         ax.grid(alpha=0.3, axis="y")
         readable(ax)
-        return save_figure(fig, path)
+        return _save(fig, path)
