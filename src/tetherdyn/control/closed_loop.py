@@ -93,12 +93,22 @@ class LqrController:
     limits: ShipLimits
     interval: float  # s
     limit_motion: bool = True  # enforce the speed and acceleration limits (not in the open loop)
+    # dynamic parts, each optional: integrators (tetherdyn.control.integral.Integrators), a
+    # state estimator from sensors in place of the true state (tetherdyn.control.lqg), MPC in
+    # place of the linear law (tetherdyn.control.mpc)
+    integrators: object | None = None
+    estimator: object | None = None
+    mpc: object | None = None
     log: dict = field(default_factory=lambda: {"time": [], "command": [], "thrust": [], "limited": [],
                                                "velocity": [], "acceleration": []})
 
     def thrust(self, t: float, y: np.ndarray) -> np.ndarray:
         """Thrust [N] (3,) on the ship for the coming interval."""
-        du = -self.K @ (y - self.x0)
+        dx = y - self.x0 if self.estimator is None else self.estimator.estimate(t, y)
+        if self.mpc is not None:
+            du = self.mpc.command(dx, self.integrators)
+        else:
+            du = -self.K @ dx + (self.integrators.feedback() if self.integrators is not None else 0.0)
         command = self.u0.copy()
         command[self.axes] += du
         force = ship_external_force(self.model, t, y)
@@ -107,6 +117,10 @@ class LqrController:
         applied = command.copy()
         limits = self.limits if self.limit_motion else ShipLimits(self.limits.max_thrust, np.inf, np.inf)
         applied[:2], cut = limited_thrust(command[:2], force[:2], velocity, mass, limits, self.interval)
+        if self.integrators is not None:
+            self.integrators.update(dx, du, applied[self.axes] - self.u0[self.axes])
+        if self.estimator is not None:
+            self.estimator.applied(applied[self.axes] - self.u0[self.axes])
         self.log["time"].append(t)
         self.log["command"].append(command)
         self.log["thrust"].append(applied)
@@ -139,13 +153,18 @@ def state_map(state_names: list[str], model) -> np.ndarray:
 
 def controller_from_design(design, model, limits: ShipLimits, interval: float, *,
                            x0: np.ndarray | None = None, u0: np.ndarray | None = None,
-                           open_loop: bool = False) -> LqrController:
+                           open_loop: bool = False, estimator=None, mpc=None) -> LqrController:
     """Controller applying ``design`` (an LqrDesign) to the nonlinear ``model``.
 
     ``x0``/``u0`` replace the design's set point (e.g. the steady state of an off-nominal
     plant: the nominal gain about the plant's own equilibrium); ``open_loop`` zeroes the
-    gain (the steady thrust held).
+    gain (the steady thrust held, no integrators). A design with integral action gets its
+    integrators, the set point moved to the commanded station. ``estimator`` (a state
+    estimate from sensors, :mod:`tetherdyn.control.lqg`) replaces the true state, ``mpc``
+    (:mod:`tetherdyn.control.mpc`) the linear law.
     """
+    from .integral import Integrators, translated_state  # noqa: PLC0415
+
     index = state_map(design.state_names, model)
     K = np.zeros((design.K.shape[0], len(index)))
     if not open_loop:
@@ -154,8 +173,16 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     state0[index] = design.x0 if x0 is None else x0
     axes = [AXES.index(name.rsplit("_", 1)[-1]) for name in design.control_names]
     thrust0 = design.thrust_vector(design.u0 if u0 is None else u0)
+    integrators = None
+    gains = getattr(design, "integral", None)
+    if gains is not None and not open_loop:
+        Ci = np.zeros((gains.Ci.shape[0], len(index)))
+        Ci[:, index] = gains.Ci
+        integrators = Integrators(gains, Ci, interval)
+        state0 = translated_state(state0, model.state_names(), gains.station)
     return LqrController(K=K, x0=state0, u0=thrust0, axes=axes, model=model, limits=limits,
-                         interval=interval, limit_motion=not open_loop)
+                         interval=interval, limit_motion=not open_loop, integrators=integrators,
+                         estimator=None if open_loop else estimator, mpc=None if open_loop else mpc)
 
 
 def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:

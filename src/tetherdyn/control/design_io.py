@@ -44,10 +44,19 @@ def design_dataset(design: LqrDesign, scenario_toml: str = ""):
     coords = {"state": design.state_names, "state_in": design.state_names,
               "control": design.control_names, "cost_output": design.cost_outputs,
               "pole": np.arange(design.poles.size)}
+    gains = design.integral
+    if gains is not None:  # integral action: its gains, rows and settings
+        data["Ki"] = var(("control", "integrator"), gains.Ki, "N per unit s", "integrator gain, du = -Ki xi")
+        data["Ci"] = var(("integrator", "state"), gains.Ci, "unit per state unit", "integrated outputs, xi' = Ci dx")
+        coords["integrator"] = gains.outputs
     attrs = {"kind": FILE_KIND, "scenario_name": design.scenario_name, "scenario_toml": scenario_toml,
              "weights": json.dumps(design.weights), "solver": design.solver,
              "tetherdyn_version": __version__, "law": "u = u0 - K (y - x0)",
              "info": json.dumps(design.info)}
+    if gains is not None:
+        attrs["integral"] = json.dumps({"station": list(map(float, gains.station)), "allowance": gains.allowance,
+                                        "anti_windup": gains.anti_windup, "tracking_time": gains.tracking_time})
+        attrs["law"] = "u = u0 - K (y - x0) - Ki xi, xi' = Ci (y - x0)"
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -91,6 +100,10 @@ def design_problem(path) -> str | None:
         missing = [a for a in DESIGN_ATTRS if not isinstance(ds.attrs.get(a), str)]
         if missing:
             return f"{path} lacks the attribute {missing[0]!r}"
+        if "Ki" in ds.variables:
+            problem = _integral_problem(ds, path)
+            if problem:
+                return problem
         try:
             json.loads(ds.attrs["weights"])
             json.loads(ds.attrs.get("info", "{}"))
@@ -101,6 +114,24 @@ def design_problem(path) -> str | None:
         return f"{path}: the gain K is empty"
     if not all(np.all(np.isfinite(v)) for v in values):
         return f"{path}: the gain K or the set point holds NaN or infinite values"
+    return None
+
+
+def _integral_problem(ds, path) -> str | None:
+    """What is wrong with the integral-action part of a design file, or None."""
+    for name, dims in (("Ki", ("control", "integrator")), ("Ci", ("integrator", "state"))):
+        if name not in ds.variables or ds[name].dims != dims:
+            return f"{path}: variable {name!r} must have dimensions {dims}"
+    try:
+        settings = json.loads(ds.attrs["integral"])
+        float(settings["allowance"]), float(settings["tracking_time"]), str(settings["anti_windup"])
+        if len(settings["station"]) != 2:
+            raise ValueError
+        values = [np.asarray(ds[name].values, dtype=float) for name in ("Ki", "Ci")]
+    except Exception:  # noqa: BLE001 (missing or malformed attribute, unreadable data)
+        return f"{path}: the integral-action gains or their attribute 'integral' cannot be read"
+    if not all(np.all(np.isfinite(v)) for v in values):
+        return f"{path}: the integral gains hold NaN or infinite values"
     return None
 
 
@@ -126,8 +157,22 @@ def load_design(path) -> tuple[LqrDesign, str]:
         cost_outputs=[str(s) for s in ds["cost_output"].values],
         cost_weights=ds["cost_weight"].values, thrust_weights=ds["thrust_weight"].values,
         weights=json.loads(ds.attrs["weights"]), scenario_name=str(ds.attrs["scenario_name"]),
-        solver=str(ds.attrs["solver"]), info=json.loads(ds.attrs.get("info", "{}")))
+        solver=str(ds.attrs["solver"]), info=json.loads(ds.attrs.get("info", "{}")),
+        integral=_integral_gains(ds))
     return design, str(ds.attrs.get("scenario_toml", ""))
+
+
+def _integral_gains(ds):
+    """The IntegralGains stored in a design file, or None (a design without integral action)."""
+    if "Ki" not in ds.variables:
+        return None
+    from .integral import IntegralGains  # noqa: PLC0415
+
+    settings = json.loads(ds.attrs["integral"])
+    return IntegralGains(Ki=ds["Ki"].values, Ci=ds["Ci"].values,
+                         outputs=[str(s) for s in ds["integrator"].values],
+                         station=np.array(settings["station"], float), allowance=float(settings["allowance"]),
+                         anti_windup=str(settings["anti_windup"]), tracking_time=float(settings["tracking_time"]))
 
 
 def check_fits(design: LqrDesign, design_toml: str, scenario, model, path) -> None:

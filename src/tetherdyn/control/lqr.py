@@ -65,6 +65,9 @@ class LqrDesign:
     scenario_name: str = ""
     solver: str = "python-control"
     info: dict = field(default_factory=dict)
+    # integral action (tetherdyn.control.integral.IntegralGains) or None; K is then the
+    # state part of the augmented gain, ``poles`` the augmented loop's
+    integral: object | None = None
 
     @property
     def max_real_pole(self) -> float:
@@ -200,6 +203,69 @@ def riccati_residual(A, B, Q, R, N, S) -> float:
     return float(np.max(np.abs(res)) / (np.max(np.abs(Q)) + np.max(np.abs(S @ A)) + 1e-300))
 
 
+@dataclass
+class LqrProblem:
+    """The Bryson cost of a linear model in state form: x' = A x + B u,
+    J = integral of x^T Q x + 2 x^T N u + u^T R u dt (cost outputs and their weights kept)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    Q: np.ndarray
+    R: np.ndarray
+    N: np.ndarray
+    cost_outputs: list[str]
+    cost_weights: np.ndarray  # diag W_z, 1 / unit^2
+    thrust_weights: np.ndarray  # diag R_u, 1 / N^2
+
+
+def lqr_problem(lm, w: ControlWeights, max_thrust: float | None) -> LqrProblem:
+    """Q, R, N of the Bryson cost of ``w`` on the control inputs of ``lm``."""
+    n_c = lm.n_control
+    names, wz, ru = bryson_weights(lm, w, max_thrust)
+    cz, dz = cost_matrices(lm, names)
+    Q = cz.T @ (wz[:, None] * cz)
+    Q = 0.5 * (Q + Q.T)  # exactly symmetric (the solvers check)
+    return LqrProblem(A=np.asarray(lm.A, float), B=np.asarray(lm.B, float)[:, :n_c], Q=Q,
+                      R=dz.T @ (wz[:, None] * dz) + np.diag(ru), N=cz.T @ (wz[:, None] * dz),
+                      cost_outputs=names, cost_weights=wz, thrust_weights=ru)
+
+
+def checked_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, str, float]:
+    """(K, S, closed-loop poles, solver, relative Riccati residual) of problem ``p``.
+
+    ``seen`` are the rows through which the cost sees the state (sqrt(W_z) C_z), for the
+    detectability check. Raises :class:`ScenarioError` when an unstable or marginal mode
+    cannot be moved by the inputs or is not seen by the cost, or when the solution fails
+    its residual or stability check.
+    """
+    A, B = p.A, p.B
+    open_poles = np.linalg.eigvals(A)
+    margin = 1e-9 * max(1.0, float(np.max(np.abs(open_poles))))
+    stuck = uncontrollable_modes(A, B, stable_margin=margin)
+    if stuck.size:
+        raise ScenarioError(f"the linear model is not stabilisable by {', '.join(input_names)}",
+                            [f"uncontrollable mode with eigenvalue {lam:.4g} 1/s" for lam in stuck])
+    hidden = unobservable_modes(A, seen, stable_margin=margin)
+    if hidden.size:
+        raise ScenarioError("a marginal or unstable mode is not seen by the LQR cost",
+                            [f"eigenvalue {lam:.4g} 1/s: weigh an output that moves with it "
+                             f"(cost outputs: {', '.join(p.cost_outputs)})" for lam in hidden])
+    # solve with the thrust in units of its allowance u_max (R ~ effort I), then scale back
+    scale = np.sqrt(effort / p.thrust_weights)
+    R = p.R * np.outer(scale, scale)
+    Ks, S, solver = solve_lqr(A, B * scale, p.Q, R, p.N * scale)
+    K = Ks * scale[:, None]
+    residual = riccati_residual(A, B * scale, p.Q, R, p.N * scale, S)
+    poles = np.linalg.eigvals(A - B @ K)
+    if residual > 1e-6 or np.max(poles.real) >= 0.0:
+        raise ScenarioError(f"the Riccati solution ({solver}) is not usable",
+                            [f"relative residual {residual:.3g}, largest real part of the "
+                             f"closed-loop poles {np.max(poles.real):.3g} 1/s; scale the weights "
+                             "or check the linear model for undamped modes"])
+    return K, S, poles, solver, residual
+
+
 def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
                max_thrust: float | None = None) -> LqrDesign:
     """LQR gain on the control inputs of ``lm`` for the Bryson cost of ``weights``.
@@ -210,45 +276,17 @@ def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
     solution exists: add a cost output that sees it, e.g. the ship displacement).
     """
     w = resolve_weights(weights)
-    n_c = lm.n_control
-    A = np.asarray(lm.A, float)
-    B = np.asarray(lm.B, float)[:, :n_c]
-    names, wz, ru = bryson_weights(lm, w, max_thrust)
-    cz, dz = cost_matrices(lm, names)
-    Q = cz.T @ (wz[:, None] * cz)
-    Q = 0.5 * (Q + Q.T)  # exactly symmetric (the solvers check)
-    N = cz.T @ (wz[:, None] * dz)
-    R = dz.T @ (wz[:, None] * dz) + np.diag(ru)
-
-    open_poles = np.linalg.eigvals(A)
-    margin = 1e-9 * max(1.0, float(np.max(np.abs(open_poles))))
-    stuck = uncontrollable_modes(A, B, stable_margin=margin)
-    if stuck.size:
-        raise ScenarioError(f"the linear model is not stabilisable by {', '.join(lm.input_names[:n_c])}",
-                            [f"uncontrollable mode with eigenvalue {lam:.4g} 1/s" for lam in stuck])
-    hidden = unobservable_modes(A, np.sqrt(wz)[:, None] * cz, stable_margin=margin)
-    if hidden.size:
-        raise ScenarioError("a marginal or unstable mode is not seen by the LQR cost",
-                            [f"eigenvalue {lam:.4g} 1/s: weigh an output that moves with it "
-                             f"(cost outputs: {', '.join(names)})" for lam in hidden])
-
-    # solve with the thrust in units of its allowance u_max (R ~ effort I), then scale back
-    scale = np.sqrt(w.effort / ru)
-    Ks, S, solver = solve_lqr(A, B * scale, Q, R * np.outer(scale, scale), N * scale)
-    K = Ks * scale[:, None]
-    residual = riccati_residual(A, B * scale, Q, R * np.outer(scale, scale), N * scale, S)
-    poles = np.linalg.eigvals(A - B @ K)
-    if residual > 1e-6 or np.max(poles.real) >= 0.0:
-        raise ScenarioError(f"the Riccati solution ({solver}) is not usable",
-                            [f"relative residual {residual:.3g}, largest real part of the "
-                             f"closed-loop poles {np.max(poles.real):.3g} 1/s; scale the weights "
-                             "or check the linear model for undamped modes"])
+    p = lqr_problem(lm, w, max_thrust)
+    cz, _ = cost_matrices(lm, p.cost_outputs)
+    K, S, poles, solver, residual = checked_gain(p, w.effort, list(lm.input_names[: lm.n_control]),
+                                                 np.sqrt(p.cost_weights)[:, None] * cz)
     return LqrDesign(
-        K=K, S=S, poles=poles, open_loop_poles=open_poles, state_names=list(lm.state_names),
-        control_names=list(lm.input_names[:n_c]), x0=np.asarray(lm.x0, float).copy(),
-        u0=steady_thrust(lm), cost_outputs=names, cost_weights=wz, thrust_weights=ru,
-        weights=asdict_weights(w, max_thrust), scenario_name=getattr(lm, "scenario_name", ""),
-        solver=solver, info={"riccati_residual": residual})
+        K=K, S=S, poles=poles, open_loop_poles=np.linalg.eigvals(p.A), state_names=list(lm.state_names),
+        control_names=list(lm.input_names[: lm.n_control]), x0=np.asarray(lm.x0, float).copy(),
+        u0=steady_thrust(lm), cost_outputs=p.cost_outputs, cost_weights=p.cost_weights,
+        thrust_weights=p.thrust_weights, weights=asdict_weights(w, max_thrust),
+        scenario_name=getattr(lm, "scenario_name", ""), solver=solver,
+        info={"riccati_residual": residual})
 
 
 def asdict_weights(w: ControlWeights, max_thrust: float | None) -> dict:
@@ -272,14 +310,23 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
     The linear model comes from :func:`tetherdyn.linearize.linearize` (closed form for the
     extensible tether, numerical otherwise) unless given; the weights default to the
     scenario's ``[control.weights]`` (or the schema's defaults), the thrust allowance to
-    ``base.ship.max_thrust``.
+    ``base.ship.max_thrust``; with ``[control.integral]`` enabled (the default when the
+    scenario has a ``[control]`` table) the design has integral action
+    (:func:`tetherdyn.control.integral.design_integral_lqr`).
     """
     if scenario.base.ship is None:
         raise ScenarioError(f"LQR design needs base.kind = 'ship', not '{scenario.base.kind.value}'")
     linear_model = linear_model or linear_model_of(scenario)
     if weights is None and scenario.control is not None:
         weights = scenario.control.weights
-    design = design_lqr(linear_model, weights, max_thrust=scenario.base.ship.max_thrust)
+    integral = scenario.control.integral if scenario.control is not None else None
+    if integral is not None and integral.enabled:
+        from .integral import design_integral_lqr  # noqa: PLC0415 (integral builds on this module)
+
+        design = design_integral_lqr(linear_model, weights, integral,
+                                     max_thrust=scenario.base.ship.max_thrust)
+    else:
+        design = design_lqr(linear_model, weights, max_thrust=scenario.base.ship.max_thrust)
     return linear_model, design
 
 
