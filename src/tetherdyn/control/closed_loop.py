@@ -135,6 +135,10 @@ class LqrController:
         limited = np.array(self.log["limited"]) if self.log["limited"] else np.zeros((0, 2), bool)
         out["control_updates"] = len(self.log["time"])
         out["control_updates_limited"] = int(limited.any(axis=1).sum()) if limited.size else 0
+        if self.mpc is not None:
+            from .mpc import solve_time_stats  # noqa: PLC0415
+
+            out.update({f"mpc_{k}": v for k, v in solve_time_stats(self.mpc.log).items()})
         return out
 
 
@@ -153,17 +157,19 @@ def state_map(state_names: list[str], model) -> np.ndarray:
 
 def controller_from_design(design, model, limits: ShipLimits, interval: float, *,
                            x0: np.ndarray | None = None, u0: np.ndarray | None = None,
-                           open_loop: bool = False, estimator=None, mpc=None) -> LqrController:
+                           open_loop: bool = False, lqg=None, mpc=None) -> LqrController:
     """Controller applying ``design`` (an LqrDesign) to the nonlinear ``model``.
 
     ``x0``/``u0`` replace the design's set point (e.g. the steady state of an off-nominal
     plant: the nominal gain about the plant's own equilibrium); ``open_loop`` zeroes the
     gain (the steady thrust held, no integrators). A design with integral action gets its
-    integrators, the set point moved to the commanded station. ``estimator`` (a state
-    estimate from sensors, :mod:`tetherdyn.control.lqg`) replaces the true state, ``mpc``
-    (:mod:`tetherdyn.control.mpc`) the linear law.
+    integrators, the set point moved to the commanded station. With ``lqg`` (an LqgDesign
+    of :mod:`tetherdyn.control.lqg`) a Kalman filter on noisy, sampled, delayed sensors
+    replaces the true state; ``mpc`` (an MpcLaw of :mod:`tetherdyn.control.mpc`) replaces
+    the linear law.
     """
     from .integral import Integrators, translated_state  # noqa: PLC0415
+    from .lqg import DelayedKalman  # noqa: PLC0415
 
     index = state_map(design.state_names, model)
     K = np.zeros((design.K.shape[0], len(index)))
@@ -180,9 +186,10 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
         Ci[:, index] = gains.Ci
         integrators = Integrators(gains, Ci, interval)
         state0 = translated_state(state0, model.state_names(), gains.station)
+    estimator = DelayedKalman(lqg, model, state0, index) if lqg is not None and not open_loop else None
     return LqrController(K=K, x0=state0, u0=thrust0, axes=axes, model=model, limits=limits,
                          interval=interval, limit_motion=not open_loop, integrators=integrators,
-                         estimator=None if open_loop else estimator, mpc=None if open_loop else mpc)
+                         estimator=estimator, mpc=None if open_loop else mpc)
 
 
 def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
@@ -218,8 +225,10 @@ def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
 def controller_for(scenario, model=None, gain_file=None) -> LqrController:
     """The controller a ship scenario runs with: the gain of ``gain_file`` (or of
     ``[control].gain_file``, relative to the scenario's folder), else one designed now
-    from ``[control.weights]``; the set point is the scenario's own steady state (x0, u0),
-    the interval ``[control].interval``."""
+    from ``[control.weights]`` and ``[control.integral]``; the set point is the scenario's
+    own steady state (x0, u0), the interval ``[control].interval``; with
+    ``[control.estimator]`` or ``[control.mpc]`` enabled, the Kalman filter or the MPC are
+    designed now on the scenario's linear model (:func:`laws_for`)."""
     from ..model import _resolve_file, build_model  # noqa: PLC0415
     from ..scenarios.schema import Control  # noqa: PLC0415
     from ..steady import solve_steady  # noqa: PLC0415
@@ -235,11 +244,35 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
         path = source if gain_file is not None else _resolve_file(scenario, source)
         design, design_toml = load_design(path)
         check_fits(design, design_toml, scenario, model, path)
+        lm = None
     else:
-        _, design = design_for_scenario(scenario)
+        lm, design = design_for_scenario(scenario)
     x0, u0 = set_point(design, model, solve_steady(model))
-    return controller_from_design(design, model, ShipLimits.from_scenario(scenario), control.interval,
-                                  x0=x0, u0=u0)
+    limits = ShipLimits.from_scenario(scenario)
+    lqg, mpc = laws_for(scenario, design, model, u0, lm)
+    return controller_from_design(design, model, limits, control.interval, x0=x0, u0=u0, lqg=lqg, mpc=mpc)
+
+
+def laws_for(scenario, design, model, u0: np.ndarray, lm=None):
+    """(LqgDesign or None, MpcLaw or None) of the scenario's ``[control.estimator]`` and
+    ``[control.mpc]`` for ``design``; ``lm`` is the linear model (made when needed)."""
+    from .lqr import linear_model_of  # noqa: PLC0415
+
+    control = scenario.control
+    if control is None or not (control.estimator.enabled or control.mpc.enabled):
+        return None, None
+    lm = lm or linear_model_of(scenario)
+    lqg = mpc = None
+    if control.estimator.enabled:
+        from .lqg import design_lqg  # noqa: PLC0415
+
+        lqg = design_lqg(lm, design, model, control.estimator, control.interval)
+    if control.mpc.enabled:
+        from .mpc import mpc_for  # noqa: PLC0415
+
+        mpc = mpc_for(design, lm, model, ShipLimits.from_scenario(scenario), u0, control.interval,
+                      control.mpc.horizon, control.mpc.block)
+    return lqg, mpc
 
 
 def set_point(design, model, steady) -> tuple[np.ndarray, np.ndarray]:

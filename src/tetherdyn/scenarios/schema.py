@@ -561,8 +561,28 @@ class Sensor(Strict):
     delay: Number(0.0, 1.0e3)  # s
 
 
+# data-sheet figures per sensor (sources in the Sensors docstring): noise per sample [unit],
+# sample rate [Hz], delay [s]
+SENSOR_DEFAULTS = {
+    # m per horizontal axis (0.01 m + 1 ppm CEP ~ 0.02 m, rounded up to 0.05 m for a ship's
+    # antenna lever arm and multipath at sea)
+    "ship_position": {"noise": 0.05, "rate": 20.0, "delay": 0.05},
+    # m/s per horizontal axis (ZED-F9P velocity accuracy 0.05 m/s)
+    "ship_velocity": {"noise": 0.05, "rate": 20.0, "delay": 0.05},
+    # m per axis, x y z (0.03 m CEP horizontal, 0.06 m vertical: 0.06 m for all three)
+    "balloon_position": {"noise": 0.06, "rate": 10.0, "delay": 0.2},
+    # N, tension of the base element (0.25 % of a 10 MN load pin)
+    "base_tension": {"noise": 2.5e4, "rate": 100.0, "delay": 0.01},
+    # rad, the base element's inclination in the x-z and y-z planes (0.0025 deg)
+    "base_angle": {"noise": 4.4e-5, "rate": 10.0, "delay": 0.05},
+    # N, tension of the top element at the balloon (as the base load pin, over the radio link)
+    "top_tension": {"noise": 2.5e4, "rate": 100.0, "delay": 0.2},
+}
+
+
 class Sensors(Strict):
-    """Data-sheet figures of the sensors the estimator can use (docs/control.md, section 5).
+    """Data-sheet figures of the sensors the estimator can use (docs/control.md, section 5);
+    a table given in a scenario replaces only the keys it names (SENSOR_DEFAULTS for the rest).
 
     Sources: u-blox ZED-F9P (data sheet UBX-17051259): RTK horizontal accuracy 0.01 m + 1 ppm
     CEP, velocity accuracy 0.05 m/s, RTK navigation rate up to 20 Hz; the balloon's receiver is
@@ -574,19 +594,20 @@ class Sensors(Strict):
     a 0.2 s radio link from the balloon, a 10 ms load-pin amplifier.
     """
 
-    # m per horizontal axis (0.01 m + 1 ppm CEP ~ 0.02 m, rounded up to 0.05 m for a ship's
-    # antenna lever arm and multipath at sea)
-    ship_position: Sensor = Field(default_factory=lambda: Sensor(noise=0.05, rate=20.0, delay=0.05))
-    # m/s per horizontal axis (ZED-F9P velocity accuracy 0.05 m/s)
-    ship_velocity: Sensor = Field(default_factory=lambda: Sensor(noise=0.05, rate=20.0, delay=0.05))
-    # m per axis, x y z (0.03 m CEP horizontal, 0.06 m vertical: 0.06 m for all three)
-    balloon_position: Sensor = Field(default_factory=lambda: Sensor(noise=0.06, rate=10.0, delay=0.2))
-    # N, tension of the base element (0.25 % of a 10 MN load pin)
-    base_tension: Sensor = Field(default_factory=lambda: Sensor(noise=2.5e4, rate=100.0, delay=0.01))
-    # rad, the base element's inclination in the x-z and y-z planes (0.0025 deg)
-    base_angle: Sensor = Field(default_factory=lambda: Sensor(noise=4.4e-5, rate=10.0, delay=0.05))
-    # N, tension of the top element at the balloon (as the base load pin, over the radio link)
-    top_tension: Sensor = Field(default_factory=lambda: Sensor(noise=2.5e4, rate=100.0, delay=0.2))
+    ship_position: Sensor = Field(default_factory=lambda: Sensor(**SENSOR_DEFAULTS["ship_position"]))
+    ship_velocity: Sensor = Field(default_factory=lambda: Sensor(**SENSOR_DEFAULTS["ship_velocity"]))
+    balloon_position: Sensor = Field(default_factory=lambda: Sensor(**SENSOR_DEFAULTS["balloon_position"]))
+    base_tension: Sensor = Field(default_factory=lambda: Sensor(**SENSOR_DEFAULTS["base_tension"]))
+    base_angle: Sensor = Field(default_factory=lambda: Sensor(**SENSOR_DEFAULTS["base_angle"]))
+    top_tension: Sensor = Field(default_factory=lambda: Sensor(**SENSOR_DEFAULTS["top_tension"]))
+
+    @model_validator(mode="before")
+    @classmethod
+    def _data_sheet_defaults(cls, data: Any) -> Any:
+        if not isinstance(data, Mapping):
+            return data
+        return {k: ({**SENSOR_DEFAULTS[k], **v} if k in SENSOR_DEFAULTS and isinstance(v, Mapping) else v)
+                for k, v in data.items()}
 
 
 SENSOR_NAMES = ("ship_position", "ship_velocity", "balloon_position", "base_tension", "base_angle",
@@ -606,9 +627,10 @@ class Estimator(Strict):
     # m/s, standard deviation of the wind offsets the filter expects per control interval
     # (process noise on every wind band of the linear model)
     wind_noise: Number(0.0, 340.0, above=True) = 0.1
-    # loop-transfer recovery: fictitious process noise q^2 B_u B_u^T at the thrust input with
-    # q = recovery x (the wind noise's thrust-equivalent); 0 = plain Kalman filter
-    recovery: Number(0.0, 1.0e12) = 10.0
+    # N, loop-transfer recovery (Doyle & Stein 1979): standard deviation of a fictitious thrust
+    # noise per interval added to the filter's process noise, q^2 Gamma_u Gamma_u^T; 0 = the
+    # plain Kalman filter
+    recovery_thrust: Number(0.0, 1.0e12) = 1.0e6
     seed: Annotated[int, Field(strict=True, ge=0)] = 0  # measurement-noise generator
 
     checks: ClassVar[tuple[Check, ...]] = (

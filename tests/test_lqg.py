@@ -1,0 +1,108 @@
+"""LQG margins: Doyle's (1978) example of arbitrarily small margins, and loop-transfer
+recovery bringing them back; the loop analysed is the running estimator's."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tetherdyn.control.kalman import steady_kalman
+from tetherdyn.control.lqg import (LqgDesign, closed_loop_radius, controller_matrices, disk_margin, lqg_loop,
+                                  sampled_omega, state_feedback_loop)
+from tetherdyn.control.performance import SampledPlant
+from tetherdyn.control.sensors import SensorSet
+
+DT = 1e-3  # s: the sampled loop approximates Doyle's continuous one
+
+
+class DoylePlant:
+    """x' = [[1, 1], [0, 1]] x + [0; 1] u + [1; 1] w, y = [1, 0] x + v (Doyle 1978,
+    'Guaranteed margins for LQG regulators', IEEE TAC 23(4), 756-757)."""
+
+    A = np.array([[1.0, 1.0], [0.0, 1.0]])
+    B = np.array([[0.0], [1.0]])
+    n_control = 1
+
+
+class Gain:  # the part of an LqrDesign the loop reads
+    def __init__(self, K):
+        self.K, self.integral = K, None
+
+
+def doyle_lqg(f: float, sigma: float, recovery: float = 0.0) -> LqgDesign:
+    """LQR gain K = f [1, 1] (f = 2 + sqrt(4 + q) for Q = q [1 1; 1 1], R = 1) on Doyle's plant
+    with a Kalman filter for process noise sigma [1 1; 1 1] (+ recovery^2 B B^T), V = 1,
+    sampled at DT (W dt, V / dt) with no delay (the filtered estimate)."""
+    plant = SampledPlant.from_linear_model(DoylePlant, DT)
+    G = np.array([[1.0], [1.0]])
+    Wc = sigma * G @ G.T + recovery**2 * DoylePlant.B @ DoylePlant.B.T
+    C = np.array([[1.0, 0.0]])
+    kf = steady_kalman(plant.Phi, C, Wc * DT, np.array([1.0 / math.sqrt(DT)]))
+    sensors = SensorSet(["ship_position"], np.array([1.0]), np.array([1.0 / DT]), np.array([0.0]))
+    return LqgDesign(design=Gain(f * np.array([[1.0, 1.0]])), sensors=sensors, Phi=plant.Phi, Gamma=plant.Gamma_u,
+                     C=C, H=np.eye(2), C_x=C, plant=plant, kalman=kf, delay=0, interval=DT)
+
+
+def upper_gain_margin(L, hi: float = 10.0) -> float:
+    """Smallest m > 1 at which m L closed by unit feedback goes unstable (bisection), or hi."""
+    if closed_loop_radius(hi * L) < 1.0:
+        return hi
+    lo = 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if closed_loop_radius(mid * L) < 1.0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_doyle_example_has_the_small_margin_of_the_closed_form():
+    """Doyle's conditions for a gain m at the plant input: 1 + (1 - m) d f > 0, i.e. the loop
+    goes unstable at m = 1 + 1/(d f) (d = 2 + sqrt(4 + sigma)) — arbitrarily close to 1."""
+    q = sigma = 60.0
+    f = d = 2.0 + math.sqrt(4.0 + q)
+    lqg = doyle_lqg(f, sigma)
+    assert lqg.kalman.M[0, 0] * (1.0 / DT) == pytest.approx(d, rel=0.02)  # Kalman-Bucy gain d [1; 1]
+    L = lqg_loop(lqg)
+    assert closed_loop_radius(L) < 1.0
+    gm = upper_gain_margin(L)
+    assert gm == pytest.approx(1.0 + 1.0 / (d * f), abs=2e-3)  # 1.01
+    # the state-feedback loop on the same plant keeps the LQR's guarantee (upper margin infinite)
+    assert upper_gain_margin(state_feedback_loop(lqg.Phi, lqg.Gamma, lqg.design, DT)) == 10.0
+    assert disk_margin(L, sampled_omega(DT, 600)) < 0.05
+
+
+def test_loop_transfer_recovery_brings_the_margins_back():
+    f = 2.0 + math.sqrt(4.0 + 60.0)
+    om = sampled_omega(DT, 600)
+    target = disk_margin(state_feedback_loop(*_plant_matrices(), Gain(f * np.array([[1.0, 1.0]])), DT), om)
+    margins = [disk_margin(lqg_loop(doyle_lqg(f, 60.0, q)), om) for q in (0.0, 30.0, 300.0, 3000.0)]
+    assert all(b > a for a, b in zip(margins, margins[1:]))  # recovery grows with the fictitious noise
+    assert margins[0] < 0.05 and margins[-1] > 0.9 * target  # and reaches the state-feedback margin
+    assert upper_gain_margin(lqg_loop(doyle_lqg(f, 60.0, 3000.0))) > 2.0
+
+
+def _plant_matrices():
+    p = SampledPlant.from_linear_model(DoylePlant, DT)
+    return p.Phi, p.Gamma_u
+
+
+def test_controller_matrices_reproduce_the_step_functions():
+    """The state-space controller used for the margins equals the running estimator's steps
+    followed by u = -K x^ (one delay interval, an oscillator)."""
+    from test_kalman import oscillator_lqg
+
+    from tetherdyn.control.lqg import advance_step, estimate_step, initial_state
+
+    lqg = oscillator_lqg(1)
+    lqg.design = Gain(np.array([[0.8, 1.5]]))
+    Ac, Bc, Cc, Dc = controller_matrices(lqg)
+    s, v = initial_state(lqg), np.zeros(Ac.shape[0])
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        y = rng.standard_normal(1)
+        xhat, zf = estimate_step(lqg, s, y)
+        u = -lqg.design.K @ xhat
+        np.testing.assert_allclose(Cc @ v + Dc @ y, u, atol=1e-12)
+        s = advance_step(lqg, s, zf, y, u)
+        v = Ac @ v + Bc @ y
+        np.testing.assert_allclose(v, np.concatenate([s.z, s.samples.ravel(), s.inputs.ravel()]), atol=1e-12)
