@@ -28,7 +28,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-SLACK_WEIGHT = 1.0e6  # cost per unit slack^2, relative to the cost's own scale (module docstring)
+SLACK_WEIGHT = 1.0e3  # a slack of max_speed costs as much as this many full-thrust moves
 
 
 @dataclass
@@ -128,7 +128,7 @@ def build_problem(design, lm, plant, limits, u0: np.ndarray, horizon: int, block
     hi0 = np.concatenate([u_hi, np.full(rows_v, vmax), np.full(rows_v, big), np.full(rows_v, amax),
                           np.full(rows_v, big), np.full(n_slack, big)])
     Lx = np.vstack([np.zeros((nu, n)), -V, -V, -(V - V_prev), -(V - V_prev), np.zeros((n_slack, n))])
-    scale = max(float(np.max(np.abs(np.diag(H)))), 1e-300)
+    scale = max(float(np.max(np.abs(np.diag(H)))), 1e-300) * (limits.max_thrust / limits.max_speed) ** 2
     Hs = np.zeros((nu + n_slack, nu + n_slack))
     Hs[:nu, :nu] = H
     Hs[nu:, nu:] = 2.0 * SLACK_WEIGHT * scale * np.eye(n_slack)
@@ -158,10 +158,10 @@ class MpcLaw:
         self._s = s
         self._solver = osqp.OSQP()
         H = (p.H * s[:, None]) * s[None, :]
-        self._hnorm = float(np.max(np.abs(np.diag(H))))
+        self._hnorm = float(np.max(np.abs(np.diag(H)[: p.n_moves])))  # the thrust moves' scale
         self._solver.setup(sp.csc_matrix(np.triu(H / self._hnorm)), np.zeros(p.H.shape[0]),
                            sp.csc_matrix(p.G * s[None, :]), p.lo0, p.hi0, verbose=False, warm_starting=True,
-                           polishing=True, eps_abs=1e-6, eps_rel=1e-6, max_iter=20000)
+                           polishing=False, eps_abs=1e-7, eps_rel=1e-7, max_iter=20000)
 
     def command(self, dx: np.ndarray, integrators) -> np.ndarray:
         """Thrust deviation [N] of the first move, from dx (model order) and the integrators."""

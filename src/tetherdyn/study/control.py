@@ -64,21 +64,32 @@ def _linearize(lin, trim):
 
 def make_controller(trim, weighting: str, with_margins: bool = False):
     """(controller, info) for ``simulate``: trim thrust + LQR feedback designed on the linear model
-    about ``trim`` with the named weighting; ``info`` has the closed-loop poles' largest real part
+    about ``trim`` with the named weighting, with the integral action of the scenario's
+    ``[control.integral]`` (on by default) and, when ``[control.estimator]`` is enabled, on the
+    Kalman estimate from its sensors; ``info`` has the closed-loop poles' largest real part
     and, with ``with_margins``, the loop-at-input margins."""
+    from tetherdyn.scenarios.schema import Control  # noqa: PLC0415
+
     lin, lqr, closed_loop = _import_control()
     sc = trim.model.scenario
     lm = _linearize(lin, trim)
-    control_table = getattr(sc, "control", None)
-    weights = control_table.weights.model_dump() if control_table is not None else {}
+    control_table = getattr(sc, "control", None) or Control(interval=CONTROL_INTERVAL)
+    weights = control_table.weights.model_dump()
     weights.update(WEIGHTINGS[weighting])
-    design = lqr.design_lqr(lm, weights, max_thrust=sc.base.ship.max_thrust)
-    interval = control_table.interval if control_table is not None else CONTROL_INTERVAL
+    if control_table.integral.enabled:
+        design = _module("tetherdyn.control.integral").design_integral_lqr(
+            lm, weights, control_table.integral, max_thrust=sc.base.ship.max_thrust)
+    else:
+        design = lqr.design_lqr(lm, weights, max_thrust=sc.base.ship.max_thrust)
+    interval = control_table.interval
+    lqg = None
+    if control_table.estimator.enabled:
+        lqg = _module("tetherdyn.control.lqg").design_lqg(lm, design, trim.model, control_table.estimator, interval)
     u0 = np.array([trim.thrust[closed_loop.AXES.index(n.rsplit("_", 1)[-1])]
                    for n in design.control_names])
     ctrl = closed_loop.controller_from_design(design, trim.model,
                                               closed_loop.ShipLimits.from_scenario(sc), interval,
-                                              x0=trim.state, u0=u0)
+                                              x0=trim.state, u0=u0, lqg=lqg)
     info = {"max_real_pole": design.max_real_pole, "weights": design.weights}
     if with_margins:
         info["margins"] = _margins(lm, design)
