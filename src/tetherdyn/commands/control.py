@@ -35,6 +35,16 @@ def _arguments(p: argparse.ArgumentParser) -> None:
                    help="with --robustness: nonlinear open/closed gust runs for every plant (slow)")
     p.add_argument("--tradeoff", action="store_true", help="sweep the LQR weights")
     p.add_argument("--plots", type=output_path, metavar="DIR", help="write the figures into DIR")
+    p.add_argument("--integral", choices=("on", "off"),
+                   help="integral action (station keeping), default: the scenario's [control.integral] (on)")
+    p.add_argument("--lqg", action="store_true",
+                   help="output feedback: Kalman filter on the sensors of [control.estimator]; LQG margins")
+    p.add_argument("--sensors", metavar="LIST",
+                   help="with --lqg: comma-separated sensors (ship_position, ship_velocity, balloon_position, "
+                        "base_tension, base_angle, top_tension)")
+    p.add_argument("--mpc", action="store_true",
+                   help="model-predictive control on the same cost and limits: QP size and OSQP solve times "
+                        "in the sampled linear loop")
 
 
 def read_weights(path: Path):
@@ -69,8 +79,28 @@ def format_table(rows: list[dict], columns: list[str]) -> str:
     return "\n".join(lines)
 
 
-@command("control", "design the LQR ship controller; margins, robustness and weight trade-off", _arguments)
+def variant_overrides(args: argparse.Namespace) -> list[str]:
+    """``--set`` items of the --integral, --lqg, --sensors and --mpc options (validated by the
+    schema with the rest of the scenario)."""
+    out = []
+    if args.integral is not None:
+        out.append(f"control.integral.enabled={'true' if args.integral == 'on' else 'false'}")
+    if args.sensors is not None and not args.lqg:
+        raise ScenarioError(f"--sensors {args.sensors!r} needs --lqg")
+    if args.lqg:
+        out.append("control.estimator.enabled=true")
+    if args.sensors is not None:
+        names = [n.strip() for n in args.sensors.split(",")]
+        out.append("control.estimator.use=[" + ", ".join(f'"{n}"' for n in names) + "]")
+    if args.mpc:
+        out.append("control.mpc.enabled=true")
+    return out
+
+
+@command("control", "design the LQR ship controller (integral action, LQG, MPC); margins, robustness and "
+         "weight trade-off", _arguments)
 def cmd_control(args: argparse.Namespace) -> int:
+    args.overrides = list(args.overrides) + variant_overrides(args)
     scenario = load_from_args(args)
     if scenario.base.ship is None:
         raise ScenarioError(f"{scenario.name}: `control` needs base.kind = 'ship', not "
@@ -104,8 +134,17 @@ def cmd_control(args: argparse.Namespace) -> int:
         "sampled_spectral_radius": plant.closed_loop_radius(design.K),
         "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
         "margins": design_margins(lm, design),
-        "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant),
+        "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral),
     }
+    if design.integral is not None:
+        report["integral"] = {"outputs": design.integral.outputs, "allowance_m_s": design.integral.allowance,
+                              "anti_windup": design.integral.anti_windup,
+                              "Ki_norm": float(abs(design.integral.Ki).max())}
+    if scenario.control is not None and (scenario.control.estimator.enabled or scenario.control.mpc.enabled):
+        from tetherdyn.control.variants import variant_report
+
+        phase("output feedback and MPC")
+        report.update(variant_report(scenario, lm, design, plant))
     if args.robustness:
         from tetherdyn.control.robustness import flat_rows, robustness_table
 
@@ -165,5 +204,17 @@ def _print_report(report: dict, nonlinear: bool) -> None:
     if "tradeoff" in report:
         out.write("\ntrade-off: one weight swept, the others at the design's (linear, reductions in %)\n")
         out.write(format_table(report["tradeoff"], TRADEOFF_COLUMNS) + "\n")
+    if "lqg" in report:
+        g = report["lqg"]
+        out.write(f"\noutput feedback (LQG): {len(g['sensors'])} signals ({', '.join(g['sensors'])}), "
+                  f"{g['channels']} channels, delay {g['delay_intervals']} interval(s)\n")
+        out.write(f"  Kalman filter spectral radius {g['kalman_spectral_radius']:.6g}; disk margin at the plant "
+                  f"input {g['lqg_disk_margin']:.4g} (sampled full-state loop {g['full_state_disk_margin']:.4g})\n")
+    if "mpc" in report:
+        m = report["mpc"]
+        out.write(f"\nMPC: horizon {m['horizon']} x {m['interval_s']:g} s, {m['variables']} QP variables, "
+                  f"{m['constraints']} constraints; in-plane gust (sampled linear loop): {m['solves']} solves, "
+                  f"median {1e3 * m['solve_time_median_s']:.3g} ms, p95 {1e3 * m['solve_time_p95_s']:.3g} ms, "
+                  f"max {1e3 * m['solve_time_max_s']:.3g} ms, {m['fallbacks']} fallbacks\n")
     for f in report.get("plots", []):
         out.write(f"plot                 {f}\n")

@@ -199,3 +199,17 @@ def translated_state(x0: np.ndarray, state_names: list[str], station) -> np.ndar
         if axis in ("x", "y"):
             out[i] += station["xy".index(axis)]
     return out
+
+
+def sampled_law(command, gains: IntegralGains | None, interval: float):
+    """The law dx -> u [N] of a sampled linear loop: u = command(dx, integrators), the
+    integrators (None without ``gains``) advanced after each step, no limits."""
+    ints = Integrators(gains, gains.Ci, interval) if gains is not None else None
+
+    def law(dx: np.ndarray) -> np.ndarray:
+        u = command(dx, ints)
+        if ints is not None:
+            ints.update(dx, u, u)
+        return u
+
+    return law

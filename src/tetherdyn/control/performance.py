@@ -86,9 +86,10 @@ class SampledPlant:
         return float(np.max(np.abs(np.linalg.eigvals(self.Phi - self.Gamma_u @ K))))
 
 
-def linear_gust_response(lm, K: np.ndarray, case: str, plant: SampledPlant,
+def linear_gust_response(lm, K, case: str, plant: SampledPlant,
                          duration: float = 1200.0, start: float = GUST_START) -> dict:
-    """Peaks of the sampled linear loop u = -K dx under the ``case`` gust (K = 0: open loop).
+    """Peaks of the sampled linear loop u = -K dx under the ``case`` gust (K = 0: open loop;
+    ``K`` may also be a law, a callable dx -> u [N]).
 
     Returns the critical parameters (altitude deviation [m], max-stress increase [Pa]), the
     peak out-of-plane lean balloon_y - ship_y [m] (the out-of-plane critical parameters are
@@ -112,9 +113,10 @@ def linear_gust_response(lm, K: np.ndarray, case: str, plant: SampledPlant,
     x = np.zeros(len(lm.state_names))
     peaks = {"altitude_deviation_m": 0.0, "stress_increase_Pa": 0.0, "lean_m": 0.0,
              "ship_displacement_m": 0.0, "ship_speed_m_s": 0.0, "thrust_change_N": 0.0}
+    law = K if callable(K) else (lambda dx: -K @ dx)
     for wk in w:
         dx = x + measure * wk
-        u = -K @ dx
+        u = law(dx)
         y = C @ x + Dw * wk
         peaks["altitude_deviation_m"] = max(peaks["altitude_deviation_m"], abs(y[rows["balloon_altitude"]]))
         peaks["stress_increase_Pa"] = max(peaks["stress_increase_Pa"], y[rows["max_stress"]])
@@ -127,14 +129,18 @@ def linear_gust_response(lm, K: np.ndarray, case: str, plant: SampledPlant,
 
 
 def linear_gust_table(lm, K: np.ndarray, interval: float, duration: float = 1200.0,
-                      plant: SampledPlant | None = None) -> dict:
-    """For each gust case: open- and closed-loop linear peaks and the reductions [%]."""
+                      plant: SampledPlant | None = None, integral=None) -> dict:
+    """For each gust case: open- and closed-loop linear peaks and the reductions [%];
+    ``integral`` (IntegralGains) adds the design's integrators to the closed loop."""
+    from .integral import sampled_law  # noqa: PLC0415 (integral builds on lqr, not on this module)
+
     plant = plant or SampledPlant.from_linear_model(lm, interval)
     zero = np.zeros_like(K)
     out = {}
     for case in CASES:
         open_ = linear_gust_response(lm, zero, case, plant, duration)
-        closed = linear_gust_response(lm, K, case, plant, duration)
+        closed = linear_gust_response(lm, K if integral is None else sampled_law(
+            lambda dx, ints: -K @ dx + ints.feedback(), integral, interval), case, plant, duration)
         crit = ("altitude_deviation_m", "stress_increase_Pa", "lean_m")
         out[case] = {"open": open_, "closed": closed,
                      **reductions({k: open_[k] for k in crit}, {k: closed[k] for k in crit})}
