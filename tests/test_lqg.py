@@ -106,3 +106,78 @@ def test_controller_matrices_reproduce_the_step_functions():
         s = advance_step(lqg, s, zf, y, u)
         v = Ac @ v + Bc @ y
         np.testing.assert_allclose(v, np.concatenate([s.z, s.samples.ravel(), s.inputs.ravel()]), atol=1e-12)
+
+
+# ---------------------------------------------------------------- the nonlinear closed loop
+@pytest.fixture(scope="module")
+def small_ship():
+    from tetherdyn.control.lqr import design_for_scenario
+    from tetherdyn.control.performance import gust_scenario
+    from tetherdyn.scenarios.loader import load_scenario
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 10, "control.estimator.enabled": True})
+    lm, design = design_for_scenario(sc)
+    return gust_scenario(sc, "in-plane", duration=420.0), lm, design
+
+
+def _run(sc, lm, design, *, seed=0, zero_gain=False, estimator=True):
+    import copy
+
+    from tetherdyn.control.closed_loop import ShipLimits, controller_from_design, set_point
+    from tetherdyn.control.lqg import design_lqg
+    from tetherdyn.model import build_model
+    from tetherdyn.simulate import simulate
+    from tetherdyn.steady import solve_steady
+
+    model = build_model(sc)
+    if zero_gain:
+        design = copy.deepcopy(design)
+        design.K[:] = 0.0
+        design.integral.Ki[:] = 0.0
+    lqg = None
+    if estimator:
+        lqg = design_lqg(lm, design, model, sc.control.estimator.model_copy(update={"seed": seed}), sc.control.interval)
+    steady = solve_steady(model)
+    x0, u0 = set_point(design, model, steady)
+    ctl = controller_from_design(design, model, ShipLimits.from_scenario(sc), sc.control.interval, x0=x0, u0=u0,
+                                 lqg=lqg)
+    return simulate(sc, model=model, y0=steady.state, controller=ctl), ctl
+
+
+def test_zero_gain_reproduces_the_open_loop(small_ship):
+    """K = 0 and K_i = 0 with the estimator running on noisy sensors: the steady thrust is held
+    and the run is the open loop's (the study's constant-thrust controller)."""
+    from tetherdyn.model import build_model
+    from tetherdyn.simulate import simulate
+    from tetherdyn.steady import solve_steady
+    from tetherdyn.study.control import ConstantThrust
+
+    sc, lm, design = small_ship
+    closed, ctl = _run(sc, lm, design, zero_gain=True)
+    assert len(ctl.estimator.log["measured"]) == ctl.log["time"].__len__() > 400  # it did measure
+    model = build_model(sc)
+    steady = solve_steady(model)
+    opened = simulate(sc, model=model, y0=steady.state, controller=ConstantThrust(steady.thrust, 1.0))
+    np.testing.assert_array_equal(closed.dataset["thrust"].values, opened.dataset["thrust"].values)
+    np.testing.assert_allclose(closed.dataset["position"].values, opened.dataset["position"].values,
+                               rtol=0, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_output_feedback_keeps_the_full_state_reduction(small_ship):
+    """Noisy (seeded), sampled, delayed sensors: the in-plane gust's altitude reduction stays
+    within 80 % of the full-state loop's; the same seed repeats the run, another does not."""
+    from tetherdyn.control.performance import critical_parameters
+
+    sc, lm, design = small_ship
+    peaks = {}
+    for label, kw in (("open", {"zero_gain": True, "estimator": False}), ("full", {"estimator": False}),
+                      ("lqg", {}), ("lqg again", {}), ("lqg seed 1", {"seed": 1})):
+        result, _ = _run(sc, lm, design, **kw)
+        peaks[label] = (critical_parameters(result.dataset), result.dataset["thrust"].values)
+    red = {k: 1.0 - peaks[k][0]["altitude_deviation_m"] / peaks["open"][0]["altitude_deviation_m"]
+           for k in ("full", "lqg")}
+    print(f"\nin-plane altitude reductions: full state {100 * red['full']:.1f} %, LQG {100 * red['lqg']:.1f} %")
+    assert red["full"] > 0.3 and red["lqg"] >= 0.8 * red["full"]
+    np.testing.assert_array_equal(peaks["lqg"][1], peaks["lqg again"][1])
+    assert np.abs(peaks["lqg"][1] - peaks["lqg seed 1"][1]).max() > 1e3  # N: the noise reaches the thrust
