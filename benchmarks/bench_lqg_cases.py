@@ -48,18 +48,20 @@ def main() -> None:
     out = {"margins": margins(args.elements), "cases": []}
     print(out["margins"], flush=True)
     for case in case_types():
-        peaks = {loop: critical_parameters(simulate(load_scenario(case.name, {"tether.elements": args.elements,
-                                                                               **over})).dataset)
-                 for loop, over in LOOPS.items()}
+        peaks = {}
+        for loop, over in LOOPS.items():
+            sc = load_scenario(case.name, {"tether.elements": args.elements, **over})
+            peaks[loop] = critical_parameters(simulate(sc).dataset)
         red = {loop: reductions({k: peaks["open"][k] for k in CRIT}, {k: peaks[loop][k] for k in CRIT})
                for loop in ("full-state", "lqg")}
         row = {"case": case.name, "peaks": peaks, "reductions": red,
-               "lqg_fraction_pct": {k: 100.0 * red["lqg"][f"{k}_reduction_pct"] / red["full-state"][f"{k}_reduction_pct"]
-                                    for k in CRIT}}
+               "lqg_fraction_pct": {k: 100.0 * red["lqg"][f"{k}_reduction_pct"]
+                                    / red["full-state"][f"{k}_reduction_pct"] for k in CRIT}}
         out["cases"].append(row)
         print(f"{case.name}: full-state {red['full-state']['altitude_deviation_m_reduction_pct']:.1f} / "
               f"{red['full-state']['stress_increase_Pa_reduction_pct']:.1f} %, LQG "
-              f"{red['lqg']['altitude_deviation_m_reduction_pct']:.1f} / {red['lqg']['stress_increase_Pa_reduction_pct']:.1f} %"
+              f"{red['lqg']['altitude_deviation_m_reduction_pct']:.1f} / "
+              f"{red['lqg']['stress_increase_Pa_reduction_pct']:.1f} %"
               f" -> {row['lqg_fraction_pct']['altitude_deviation_m']:.0f} / "
               f"{row['lqg_fraction_pct']['stress_increase_Pa']:.0f} % of full state", flush=True)
     if args.json:

@@ -55,13 +55,16 @@ def main() -> None:
                 row.update(reductions({k: opened[k] for k in crit}, {k: row[k] for k in crit}))
                 rows.append(row)
                 times = (f" solve median {1e3 * row['mpc_solve_time_median_s']:.2f} ms, p95 "
-                         f"{1e3 * row['mpc_solve_time_p95_s']:.2f} ms, max {1e3 * row['mpc_solve_time_max_s']:.2f} ms, "
+                         f"{1e3 * row['mpc_solve_time_p95_s']:.2f} ms, "
+                         f"max {1e3 * row['mpc_solve_time_max_s']:.2f} ms, "
                          f"{row['mpc_iterations_mean']:.0f} iterations, {row['mpc_fallbacks']} fallbacks"
                          if loop == "mpc" else "")
                 print(f"{case} effort {effort:g} {loop}: altitude {row['altitude_deviation_m']:.3f} m "
                       f"({row['altitude_deviation_m_reduction_pct']:.1f} %), stress "
-                      f"{row['stress_increase_Pa'] / 1e6:.4f} MPa ({row['stress_increase_Pa_reduction_pct']:.1f} %), "
-                      f"limited {row['control_updates_limited']}, thrust fraction {row['ship_thrust_fraction']:.3f}"
+                      f"{row['stress_increase_Pa'] / 1e6:.4f} MPa "
+                      f"({row['stress_increase_Pa_reduction_pct']:.1f} %), "
+                      f"limited {row['control_updates_limited']}, "
+                      f"thrust fraction {row['ship_thrust_fraction']:.3f}"
                       f"{times}; wall {row['wall_s']:.0f} s", flush=True)
     if args.json:
         with open(args.json, "w") as fh:

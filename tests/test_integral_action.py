@@ -97,7 +97,8 @@ def test_anti_windup_rules():
 def test_station_is_a_translation_of_the_set_point():
     names = ["node0.x", "node0.y", "node1.x", "node1.z", "node0.vx", "node1.vz"]
     x0 = np.arange(6.0)
-    np.testing.assert_array_equal(translated_state(x0, names, [10.0, -5.0]), [10.0, -4.0, 12.0, 3.0, 4.0, 5.0])
+    np.testing.assert_array_equal(translated_state(x0, names, [10.0, -5.0]),
+                                  [10.0, -4.0, 12.0, 3.0, 4.0, 5.0])
 
 
 def _step_settles(elements: int | None) -> dict:

@@ -40,7 +40,8 @@ def doyle_lqg(f: float, sigma: float, recovery: float = 0.0) -> LqgDesign:
     C = np.array([[1.0, 0.0]])
     kf = steady_kalman(plant.Phi, C, Wc * DT, np.array([1.0 / math.sqrt(DT)]))
     sensors = SensorSet(["ship_position"], np.array([1.0]), np.array([1.0 / DT]), np.array([0.0]))
-    return LqgDesign(design=Gain(f * np.array([[1.0, 1.0]])), sensors=sensors, Phi=plant.Phi, Gamma=plant.Gamma_u,
+    return LqgDesign(design=Gain(f * np.array([[1.0, 1.0]])), sensors=sensors, Phi=plant.Phi,
+                     Gamma=plant.Gamma_u,
                      C=C, H=np.eye(2), C_x=C, plant=plant, kalman=kf, delay=0, interval=DT)
 
 
@@ -136,11 +137,12 @@ def _run(sc, lm, design, *, seed=0, zero_gain=False, estimator=True):
         design.integral.Ki[:] = 0.0
     lqg = None
     if estimator:
-        lqg = design_lqg(lm, design, model, sc.control.estimator.model_copy(update={"seed": seed}), sc.control.interval)
+        estimator = sc.control.estimator.model_copy(update={"seed": seed})
+        lqg = design_lqg(lm, design, model, estimator, sc.control.interval)
     steady = solve_steady(model)
     x0, u0 = set_point(design, model, steady)
-    ctl = controller_from_design(design, model, ShipLimits.from_scenario(sc), sc.control.interval, x0=x0, u0=u0,
-                                 lqg=lqg)
+    ctl = controller_from_design(design, model, ShipLimits.from_scenario(sc), sc.control.interval,
+                                 x0=x0, u0=u0, lqg=lqg)
     return simulate(sc, model=model, y0=steady.state, controller=ctl), ctl
 
 
@@ -177,7 +179,25 @@ def test_output_feedback_keeps_the_full_state_reduction(small_ship):
         peaks[label] = (critical_parameters(result.dataset), result.dataset["thrust"].values)
     red = {k: 1.0 - peaks[k][0]["altitude_deviation_m"] / peaks["open"][0]["altitude_deviation_m"]
            for k in ("full", "lqg")}
-    print(f"\nin-plane altitude reductions: full state {100 * red['full']:.1f} %, LQG {100 * red['lqg']:.1f} %")
+    print(f"\nin-plane altitude reductions: full state {100 * red['full']:.1f} %, "
+          f"LQG {100 * red['lqg']:.1f} %")
     assert red["full"] > 0.3 and red["lqg"] >= 0.8 * red["full"]
     np.testing.assert_array_equal(peaks["lqg"][1], peaks["lqg again"][1])
     assert np.abs(peaks["lqg"][1] - peaks["lqg seed 1"][1]).max() > 1e3  # N: the noise reaches the thrust
+
+
+def test_cli_refuses_bad_variant_options(capsys):
+    """Bad sensors or variant values: exit 2 before any computing, naming key, value and allowed."""
+    from tetherdyn.cli import main
+
+    assert main(["control", "vhatb-ship", "--lqg", "--sensors", "ship_position,gps"]) == 2
+    err = capsys.readouterr().err
+    assert "control.estimator.use[1] = 'gps'" in err and "'base_tension'" in err and "Traceback" not in err
+    assert main(["control", "vhatb-ship", "--sensors", "ship_position"]) == 2
+    assert "needs --lqg" in capsys.readouterr().err
+    assert main(["control", "vhatb-ship", "--set", "control.integral.anti_windup=clamp"]) == 2
+    err = capsys.readouterr().err
+    assert "control.integral.anti_windup = 'clamp'" in err and "'back-calculation'" in err
+    assert main(["control", "vhatb-ship", "--set", "control.integral.outputs=[\"balloon_altitude\"]",
+                 "--set", "tether.elements=4"]) == 2
+    assert "steady altitude" in capsys.readouterr().err

@@ -1,5 +1,5 @@
-"""LQR control of the ship's thrust: design, margins, closed loop, robustness, trade-off
-(docs/control.md).
+"""Control of the ship's thrust: LQR design, margins, closed loop, robustness, trade-off,
+integral action, output feedback and MPC (docs/control.md).
 
 - :mod:`.lqr`: the Bryson cost on named outputs and the Riccati solution (``design_lqr``,
   ``design_for_scenario``);
@@ -8,7 +8,11 @@
   practicality figures of a run;
 - :mod:`.performance`: gust cases, critical parameters, the sampled linear loop;
 - :mod:`.robustness`, :mod:`.tradeoff`: off-nominal plants, weight sweeps;
-- :mod:`.design_io`: the gain file (``K.nc``).
+- :mod:`.design_io`: the gain file (``K.nc``);
+- :mod:`.integral`: integral action (station keeping) with anti-windup;
+- :mod:`.sensors`, :mod:`.kalman`, :mod:`.lqg`: output feedback from real sensors;
+- :mod:`.mpc`: model-predictive control on the same cost and limits (OSQP);
+- :mod:`.variants`: the LQG and MPC reports of ``tetherdyn control``.
 """
 from __future__ import annotations
 

@@ -47,15 +47,17 @@ def design_dataset(design: LqrDesign, scenario_toml: str = ""):
     gains = design.integral
     if gains is not None:  # integral action: its gains, rows and settings
         data["Ki"] = var(("control", "integrator"), gains.Ki, "N per unit s", "integrator gain, du = -Ki xi")
-        data["Ci"] = var(("integrator", "state"), gains.Ci, "unit per state unit", "integrated outputs, xi' = Ci dx")
+        data["Ci"] = var(("integrator", "state"), gains.Ci, "unit per state unit",
+                         "integrated outputs, xi' = Ci dx")
         coords["integrator"] = gains.outputs
     attrs = {"kind": FILE_KIND, "scenario_name": design.scenario_name, "scenario_toml": scenario_toml,
              "weights": json.dumps(design.weights), "solver": design.solver,
              "tetherdyn_version": __version__, "law": "u = u0 - K (y - x0)",
              "info": json.dumps(design.info)}
     if gains is not None:
-        attrs["integral"] = json.dumps({"station": list(map(float, gains.station)), "allowance": gains.allowance,
-                                        "anti_windup": gains.anti_windup, "tracking_time": gains.tracking_time})
+        attrs["integral"] = json.dumps({"station": list(map(float, gains.station)),
+                                        "allowance": gains.allowance, "anti_windup": gains.anti_windup,
+                                        "tracking_time": gains.tracking_time})
         attrs["law"] = "u = u0 - K (y - x0) - Ki xi, xi' = Ci (y - x0)"
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -172,7 +174,8 @@ def _integral_gains(ds):
     return IntegralGains(Ki=ds["Ki"].values, Ci=ds["Ci"].values,
                          outputs=[str(s) for s in ds["integrator"].values],
                          station=np.array(settings["station"], float), allowance=float(settings["allowance"]),
-                         anti_windup=str(settings["anti_windup"]), tracking_time=float(settings["tracking_time"]))
+                         anti_windup=str(settings["anti_windup"]),
+                         tracking_time=float(settings["tracking_time"]))
 
 
 def check_fits(design: LqrDesign, design_toml: str, scenario, model, path) -> None:

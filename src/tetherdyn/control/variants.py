@@ -35,7 +35,8 @@ def variant_report(scenario, lm, design, plant) -> dict:
                      thrust_scale=ShipLimits.from_scenario(scenario).max_thrust)
         peaks = linear_gust_response(lm, sampled_law(law.command, design.integral, control.interval),
                                      "in-plane", plant)
-        out["mpc"] = {"horizon": control.mpc.horizon, "block": control.mpc.block, "interval_s": control.interval,
+        out["mpc"] = {"horizon": control.mpc.horizon, "block": control.mpc.block,
+                      "interval_s": control.interval,
                       "variables": int(mpc.problem.H.shape[0]), "constraints": int(mpc.problem.G.shape[0]),
                       "in-plane_linear": peaks, **solve_time_stats(law.log)}
     return out

@@ -522,9 +522,6 @@ class ControlWeights(Strict):
     effort: Number(1.0e-9, 1.0e9) = 1.0  # multiplies the thrust terms: the trade-off knob
 
 
-INTEGRAL_OUTPUTS = ("ship_x", "ship_y", "balloon_altitude")
-
-
 class IntegralAction(Strict):
     """Integrators in the LQR (station keeping; docs/control.md): xi' = z - z_set for the
     named outputs z, weighed by Bryson's rule with ``allowance`` [unit s] and fed back with
@@ -534,7 +531,8 @@ class IntegralAction(Strict):
 
     enabled: Flag = True
     outputs: Annotated[list[Literal["ship_x", "ship_y", "balloon_altitude"]],
-                       Field(min_length=1, max_length=3)] = Field(default_factory=lambda: ["ship_x", "ship_y"])
+                       Field(min_length=1, max_length=3)] = Field(
+        default_factory=lambda: ["ship_x", "ship_y"])
     allowance: Number(1.0e-6, 1.0e12) = 1.0e5  # m s, allowed size of each integral (Bryson): 500 m for 200 s
     # m, commanded station (x, y) relative to the steady position
     station: Annotated[list[Coordinate], Field(min_length=2, max_length=2)] = Field(
@@ -608,10 +606,6 @@ class Sensors(Strict):
             return data
         return {k: ({**SENSOR_DEFAULTS[k], **v} if k in SENSOR_DEFAULTS and isinstance(v, Mapping) else v)
                 for k, v in data.items()}
-
-
-SENSOR_NAMES = ("ship_position", "ship_velocity", "balloon_position", "base_tension", "base_angle",
-                "top_tension")
 
 
 class Estimator(Strict):

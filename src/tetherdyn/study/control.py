@@ -84,7 +84,8 @@ def make_controller(trim, weighting: str, with_margins: bool = False):
     interval = control_table.interval
     lqg = None
     if control_table.estimator.enabled:
-        lqg = _module("tetherdyn.control.lqg").design_lqg(lm, design, trim.model, control_table.estimator, interval)
+        lqg = _module("tetherdyn.control.lqg").design_lqg(lm, design, trim.model, control_table.estimator,
+                                                          interval)
     u0 = np.array([trim.thrust[closed_loop.AXES.index(n.rsplit("_", 1)[-1])]
                    for n in design.control_names])
     ctrl = closed_loop.controller_from_design(design, trim.model,
