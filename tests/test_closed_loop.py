@@ -14,7 +14,7 @@ from tetherdyn.control.closed_loop import (
     practicality,
     set_point,
 )
-from tetherdyn.control.lqr import design_for_scenario
+from tetherdyn.control.design import design_for_scenario
 from tetherdyn.model.build import build_model
 from tetherdyn.solvers.simulate import simulate
 from tetherdyn.solvers.steady import solve_steady

@@ -12,7 +12,7 @@ import pytest
 
 from tetherdyn.cli import main
 from tetherdyn.control.closed_loop import compare_open_closed, controller_for
-from tetherdyn.control.lqr import design_for_scenario
+from tetherdyn.control.design import design_for_scenario
 from tetherdyn.control.performance import CASES, SampledPlant, gust_scenario
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.loader import load_scenario

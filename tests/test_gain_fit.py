@@ -4,8 +4,8 @@ from __future__ import annotations
 import pytest
 
 from tetherdyn.control.closed_loop import controller_for
+from tetherdyn.control.design import design_for_scenario
 from tetherdyn.control.design_io import save_design
-from tetherdyn.control.lqr import design_for_scenario
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.loader import load_scenario, scenario_to_toml
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tetherdyn.control.states import state_map
 from tetherdyn.errors import ScenarioError
 
 AXES = "xyz"
@@ -93,12 +94,22 @@ class LqrController:
     limits: ShipLimits
     interval: float  # s
     limit_motion: bool = True  # enforce the speed and acceleration limits (not in the open loop)
+    # dynamic parts, each optional: integrators (tetherdyn.control.integral.Integrators), a
+    # state estimator from sensors in place of the true state (tetherdyn.control.lqg), MPC in
+    # place of the linear law (tetherdyn.control.mpc)
+    integrators: object | None = None
+    estimator: object | None = None
+    mpc: object | None = None
     log: dict = field(default_factory=lambda: {"time": [], "command": [], "thrust": [], "limited": [],
                                                "velocity": [], "acceleration": []})
 
     def thrust(self, t: float, y: np.ndarray) -> np.ndarray:
         """Thrust [N] (3,) on the ship for the coming interval."""
-        du = -self.K @ (y - self.x0)
+        dx = y - self.x0 if self.estimator is None else self.estimator.estimate(t, y)
+        if self.mpc is not None:
+            du = self.mpc.command(dx, self.integrators)
+        else:
+            du = -self.K @ dx + (self.integrators.feedback() if self.integrators is not None else 0.0)
         command = self.u0.copy()
         command[self.axes] += du
         force = ship_external_force(self.model, t, y)
@@ -107,6 +118,10 @@ class LqrController:
         applied = command.copy()
         limits = self.limits if self.limit_motion else ShipLimits(self.limits.max_thrust, np.inf, np.inf)
         applied[:2], cut = limited_thrust(command[:2], force[:2], velocity, mass, limits, self.interval)
+        if self.integrators is not None:
+            self.integrators.update(dx, du, applied[self.axes] - self.u0[self.axes])
+        if self.estimator is not None:
+            self.estimator.applied(applied[self.axes] - self.u0[self.axes])
         self.log["time"].append(t)
         self.log["command"].append(command)
         self.log["thrust"].append(applied)
@@ -121,31 +136,29 @@ class LqrController:
         limited = np.array(self.log["limited"]) if self.log["limited"] else np.zeros((0, 2), bool)
         out["control_updates"] = len(self.log["time"])
         out["control_updates_limited"] = int(limited.any(axis=1).sum()) if limited.size else 0
+        if self.mpc is not None:
+            from tetherdyn.control.mpc import solve_time_stats  # noqa: PLC0415
+
+            out.update({f"mpc_{k}": v for k, v in solve_time_stats(self.mpc.log).items()})
         return out
-
-
-def state_map(state_names: list[str], model) -> np.ndarray:
-    """Index into the model's state of each name in ``state_names``."""
-    names = model.state_names()
-    where = {n: i for i, n in enumerate(names)}
-    missing = [n for n in state_names if n not in where]
-    if missing or len(state_names) != len(names):
-        raise ScenarioError(
-            f"the gain's {len(state_names)} states do not match the model's {len(names)}",
-            [f"not in the model: {', '.join(missing[:5])}"] if missing else
-            ["the scenario's tether.elements or ends differ from the design's"])
-    return np.array([where[n] for n in state_names])
 
 
 def controller_from_design(design, model, limits: ShipLimits, interval: float, *,
                            x0: np.ndarray | None = None, u0: np.ndarray | None = None,
-                           open_loop: bool = False) -> LqrController:
+                           open_loop: bool = False, lqg=None, mpc=None) -> LqrController:
     """Controller applying ``design`` (an LqrDesign) to the nonlinear ``model``.
 
     ``x0``/``u0`` replace the design's set point (e.g. the steady state of an off-nominal
     plant: the nominal gain about the plant's own equilibrium); ``open_loop`` zeroes the
-    gain (the steady thrust held).
+    gain (the steady thrust held, no integrators). A design with integral action gets its
+    integrators, the set point moved to the commanded station. With ``lqg`` (an LqgDesign
+    of :mod:`tetherdyn.control.lqg`) a Kalman filter on noisy, sampled, delayed sensors
+    replaces the true state; ``mpc`` (an MpcLaw of :mod:`tetherdyn.control.mpc`) replaces
+    the linear law.
     """
+    from tetherdyn.control.integral import Integrators, translated_state  # noqa: PLC0415
+    from tetherdyn.control.lqg import DelayedKalman  # noqa: PLC0415
+
     index = state_map(design.state_names, model)
     K = np.zeros((design.K.shape[0], len(index)))
     if not open_loop:
@@ -154,8 +167,17 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     state0[index] = design.x0 if x0 is None else x0
     axes = [AXES.index(name.rsplit("_", 1)[-1]) for name in design.control_names]
     thrust0 = design.thrust_vector(design.u0 if u0 is None else u0)
+    integrators = None
+    gains = getattr(design, "integral", None)
+    if gains is not None and not open_loop:
+        Ci = np.zeros((gains.Ci.shape[0], len(index)))
+        Ci[:, index] = gains.Ci
+        integrators = Integrators(gains, Ci, interval)
+        state0 = translated_state(state0, model.state_names(), gains.station)
+    estimator = DelayedKalman(lqg, model, state0, index) if lqg is not None and not open_loop else None
     return LqrController(K=K, x0=state0, u0=thrust0, axes=axes, model=model, limits=limits,
-                         interval=interval, limit_motion=not open_loop)
+                         interval=interval, limit_motion=not open_loop, integrators=integrators,
+                         estimator=estimator, mpc=None if open_loop else mpc)
 
 
 def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
@@ -191,10 +213,12 @@ def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
 def controller_for(scenario, model=None, gain_file=None) -> LqrController:
     """The controller a ship scenario runs with: the gain of ``gain_file`` (or of
     ``[control].gain_file``, relative to the scenario's folder), else one designed now
-    from ``[control.weights]``; the set point is the scenario's own steady state (x0, u0),
-    the interval ``[control].interval``."""
+    from ``[control.weights]`` and ``[control.integral]``; the set point is the scenario's
+    own steady state (x0, u0), the interval ``[control].interval``; with
+    ``[control.estimator]`` or ``[control.mpc]`` enabled, the Kalman filter or the MPC are
+    designed now on the scenario's linear model (:func:`laws_for`)."""
+    from tetherdyn.control.design import design_for_scenario  # noqa: PLC0415
     from tetherdyn.control.design_io import check_fits, load_design  # noqa: PLC0415
-    from tetherdyn.control.lqr import design_for_scenario  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.model.extensible import _resolve_file  # noqa: PLC0415
     from tetherdyn.scenarios.schema import Control  # noqa: PLC0415
@@ -209,11 +233,35 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
         path = source if gain_file is not None else _resolve_file(scenario, source)
         design, design_toml = load_design(path)
         check_fits(design, design_toml, scenario, model, path)
+        lm = None
     else:
-        _, design = design_for_scenario(scenario)
+        lm, design = design_for_scenario(scenario)
     x0, u0 = set_point(design, model, solve_steady(model))
-    return controller_from_design(design, model, ShipLimits.from_scenario(scenario), control.interval,
-                                  x0=x0, u0=u0)
+    limits = ShipLimits.from_scenario(scenario)
+    lqg, mpc = laws_for(scenario, design, model, u0, lm)
+    return controller_from_design(design, model, limits, control.interval, x0=x0, u0=u0, lqg=lqg, mpc=mpc)
+
+
+def laws_for(scenario, design, model, u0: np.ndarray, lm=None):
+    """(LqgDesign or None, MpcLaw or None) of the scenario's ``[control.estimator]`` and
+    ``[control.mpc]`` for ``design``; ``lm`` is the linear model (made when needed)."""
+    from tetherdyn.control.design import linear_model_of  # noqa: PLC0415
+
+    control = scenario.control
+    if control is None or not (control.estimator.enabled or control.mpc.enabled):
+        return None, None
+    lm = lm or linear_model_of(scenario)
+    lqg = mpc = None
+    if control.estimator.enabled:
+        from tetherdyn.control.lqg import design_lqg  # noqa: PLC0415
+
+        lqg = design_lqg(lm, design, model, control.estimator, control.interval)
+    if control.mpc.enabled:
+        from tetherdyn.control.mpc import mpc_for  # noqa: PLC0415
+
+        mpc = mpc_for(design, lm, model, ShipLimits.from_scenario(scenario), u0, control.interval,
+                      control.mpc.horizon, control.mpc.block)
+    return lqg, mpc
 
 
 def set_point(design, model, steady) -> tuple[np.ndarray, np.ndarray]:

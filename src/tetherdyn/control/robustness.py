@@ -17,7 +17,7 @@ from typing import Callable
 import numpy as np
 
 from tetherdyn.control.closed_loop import compare_open_closed
-from tetherdyn.control.lqr import linear_model_of
+from tetherdyn.control.design import linear_model_of
 from tetherdyn.control.performance import CASES as GUST_CASES
 from tetherdyn.control.performance import gust_scenario
 from tetherdyn.errors import ScenarioError

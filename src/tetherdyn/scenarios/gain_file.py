@@ -44,6 +44,10 @@ def design_problem(path) -> str | None:
         missing = [a for a in DESIGN_ATTRS if not isinstance(ds.attrs.get(a), str)]
         if missing:
             return f"{path} lacks the attribute {missing[0]!r}"
+        if "Ki" in ds.variables:
+            problem = _integral_problem(ds, path)
+            if problem:
+                return problem
         try:
             json.loads(ds.attrs["weights"])
             json.loads(ds.attrs.get("info", "{}"))
@@ -54,4 +58,22 @@ def design_problem(path) -> str | None:
         return f"{path}: the gain K is empty"
     if not all(np.all(np.isfinite(v)) for v in values):
         return f"{path}: the gain K or the set point holds NaN or infinite values"
+    return None
+
+
+def _integral_problem(ds, path) -> str | None:
+    """What is wrong with the integral-action part of a design file, or None."""
+    for name, dims in (("Ki", ("control", "integrator")), ("Ci", ("integrator", "state"))):
+        if name not in ds.variables or ds[name].dims != dims:
+            return f"{path}: variable {name!r} must have dimensions {dims}"
+    try:
+        settings = json.loads(ds.attrs["integral"])
+        float(settings["allowance"]), float(settings["tracking_time"]), str(settings["anti_windup"])
+        if len(settings["station"]) != 2:
+            raise ValueError
+        values = [np.asarray(ds[name].values, dtype=float) for name in ("Ki", "Ci")]
+    except Exception:  # noqa: BLE001 (missing or malformed attribute, unreadable data)
+        return f"{path}: the integral-action gains or their attribute 'integral' cannot be read"
+    if not all(np.all(np.isfinite(v)) for v in values):
+        return f"{path}: the integral gains hold NaN or infinite values"
     return None
