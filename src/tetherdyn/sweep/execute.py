@@ -193,6 +193,8 @@ class Runner:
                 stored.inputs = task.inputs
                 records[task.run_id] = stored
         todo = {t.run_id: t for t in tasks if t.run_id not in records}  # equal runs run once
+        if not todo:
+            return [records[t.run_id] for t in tasks]
         futures = [self.client.submit(run_task, t, key=f"tetherdyn-run-{rid}", pure=False)
                    for rid, t in todo.items()]
         try:
