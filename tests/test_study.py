@@ -277,3 +277,21 @@ def test_study_command_rejects_an_unknown_study(capsys):
     assert main(["study", "aerostat", "--quick"]) == 2
     assert "available studies: vhatb" in capsys.readouterr().err
     assert main(["study", "vhatb", "--workers", "0"]) == 2
+
+
+def test_quick_study_takes_its_worst_gust_from_the_search(quick_study):
+    """The search spans the axial mode (~22 s) and the strength check governs with the larger
+    of the searched and the gust-set stress increases."""
+    out, study = quick_study
+    w = study["worst_gust"]
+    assert w["status"] == "ok", w
+    assert w["durations_s"][0] < 22.0 < w["durations_s"][1]
+    from tetherdyn.study.content import strength_check
+
+    st = strength_check(study)
+    for loop in ("open", "closed"):
+        if f"stress/{loop}" not in w["worst"]:
+            continue
+        gust_set = max(r[f"{loop}_stress_increase_Pa"] for r in study["cases"])
+        assert st[loop]["increase_Pa"] == max(gust_set, w["worst"][f"stress/{loop}"]["value"])
+    assert "Worst gust, searched" in (out / "report.md").read_text()

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics as M
+from .cases import AXES
 from .report import write_report
 
 MPA = 1e-6
@@ -110,13 +111,40 @@ def strength_check(study: dict) -> dict:
         rows = [r for r in study["cases"] if math.isfinite(r.get(f"{loop}_stress_increase_Pa", math.nan))]
         if not rows:
             continue
-        worst = max(rows, key=lambda r: r[f"{loop}_stress_increase_Pa"])
+        worst = max(rows + _searched(study, loop), key=lambda r: r[f"{loop}_stress_increase_Pa"])
         g = governing(prof["longitudinal_Pa"], prof["hoop_Pa"], allow,
                       worst[f"{loop}_stress_increase_Pa"])
         out[loop] = {**g, "case": worst["title"], "gust_duration_s": worst["gust_duration_s"],
                      "increase_Pa": worst[f"{loop}_stress_increase_Pa"],
                      "altitude_m": float(prof["altitude_m"][g["index"]])}
     return out
+
+
+def _searched(study: dict, loop: str) -> list[dict]:
+    """The worst-gust search's stress case of ``loop`` as a case-table row (none if not run)."""
+    w = study.get("worst_gust", {}).get("worst", {}).get(f"stress/{loop}")
+    if w is None:
+        return []
+    title = f"searched: {AXES[w['axis']]} 1-cos gust, {w['profile']}"
+    return [{"title": title, "gust_duration_s": w["gust_duration_s"], f"{loop}_stress_increase_Pa": w["value"]}]
+
+
+def _worst_gust_blocks(study: dict) -> list:
+    """The search's worst gusts (tetherdyn.study.worst_gust) against the mode periods."""
+    w = study.get("worst_gust", {})
+    b = [("h", 2, "Worst gust, searched")]
+    if w.get("status") != "ok":
+        return b + [("p", f"Not available: {w.get('status', 'not run')}.")]
+    lo, hi = w["durations_s"]
+    b.append(("p", f"1-cos gusts of {lo:.3g}-{hi:.3g} s (half the shortest to twice the longest relevant "
+                   f"mode period) over the case bands, both axes and loops: a coarse sweep refined by a "
+                   f"bounded optimiser, {w['evaluations']} runs (`{w['folder']}`). The governing strength "
+                   "check above takes the larger of this and the gust set."))
+    rows = [[k, e["value"] * (MPA if e["objective"] == "stress_increase_Pa" else 1.0), e["gust_duration_s"],
+             e["profile"], e["axis"], (e["placement"].get("nearest_mode") or {}).get("period_s", math.nan),
+             e["placement"].get("duration_over_period", math.nan)] for k, e in w["worst"].items()]
+    return b + [("table", ["objective/loop", "worst [MPa or m]", "gust [s]", "profile", "axis",
+                           "nearest mode period [s]", "T / period"], rows)]
 
 
 def effort_rows(study: dict) -> list[dict]:
@@ -440,6 +468,7 @@ def build_report(study: dict, outdir: Path) -> dict:
                      "open: stress incr. [MPa]", "closed: altitude dev. [m]",
                      "closed: stress incr. [MPa]", "altitude reduction [%]",
                      "stress reduction [%]"], _case_rows(study["cases"]))]
+    b += _worst_gust_blocks(study)
     if "reductions" in figs:
         b.append(("img", figs["reductions"], "Reductions by control against the thesis's values."))
     for k, v in figs.items():

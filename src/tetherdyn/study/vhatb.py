@@ -92,10 +92,13 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
 
     manifest = Manifest(outdir, configuration_hash(runs))
     records = run_all(runs, outdir / "runs", workers, progress, manifest)
+    from .worst_gust import worst_gust_section
+
+    searched = worst_gust_section(outdir, quick, loops, workers, progress)
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,
-             "cases": case_table(records), "cost_study": cost_table(records)}
+             "cases": case_table(records), "cost_study": cost_table(records), "worst_gust": searched}
     from .content import build_report
 
     study["figures"] = build_report(study, outdir)
