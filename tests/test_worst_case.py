@@ -131,7 +131,6 @@ def test_relevant_modes_run_from_the_longest_to_the_first_axial():
              {"mode": 5, "label": "axial", "period_s": 22.2, "damping_ratio": 0.037},
              {"mode": 6, "label": "in-plane", "period_s": 19.2, "damping_ratio": 0.1},
              {"mode": 7, "label": "rigid", "period_s": math.inf, "damping_ratio": 0.0}]
-    table[0]["period_s"] = math.inf
     relevant = worst.relevant_modes(table)
     assert [m["mode"] for m in relevant] == [3, 4, 5]
     assert worst.duration_range(relevant) == (pytest.approx(11.1), pytest.approx(767.0))

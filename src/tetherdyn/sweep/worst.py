@@ -252,11 +252,11 @@ class SweepEvaluator:
 
 # --------------------------------------------------------------------------- set-up and run
 def relevant_modes(table: list[dict]) -> list[dict]:
-    """The oscillatory modes a gust can resonate with: finite period, damping ratio below 1,
-    from the longest period down to the first axial mode (the one the stress follows) when
-    the table reaches it."""
-    modes = sorted((m for m in table if math.isfinite(m["period_s"]) and m["period_s"] > 0
-                    and 0.0 <= m["damping_ratio"] < 1.0), key=lambda m: -m["period_s"])
+    """The oscillatory modes a gust can resonate with: not rigid, finite period, damping ratio
+    below 1, from the longest period down to the first axial mode (the one the stress follows)
+    when the table reaches it."""
+    modes = sorted((m for m in table if m["label"] != "rigid" and math.isfinite(m["period_s"])
+                    and m["period_s"] > 0 and 0.0 <= m["damping_ratio"] < 1.0), key=lambda m: -m["period_s"])
     axial = next((i for i, m in enumerate(modes) if m["label"] == "axial"), None)
     return modes if axial is None else modes[:axial + 1]
 
