@@ -92,9 +92,13 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
 
     manifest = Manifest(outdir, configuration_hash(runs))
     records = run_all(runs, outdir / "runs", workers, progress, manifest)
+    from .runner import Interrupted
     from .worst_gust import worst_gust_section
 
-    searched = worst_gust_section(outdir, quick, loops, workers, progress)
+    try:
+        searched = worst_gust_section(outdir, quick, loops, workers, progress)
+    except KeyboardInterrupt:  # the search's own runs are kept in outdir/worst-gust
+        raise Interrupted(len(records), len(records)) from None
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,

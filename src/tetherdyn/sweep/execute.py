@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import threading
 import time
 import traceback
 from dataclasses import dataclass
-from typing import Callable, Iterator, Optional
+from typing import Iterator, Optional
 
 import numpy as np
 
@@ -181,9 +182,9 @@ class Runner:
     def __init__(self, client, store: Store, progress: Optional[Progress] = None):
         self.client, self.store, self.progress = client, store, progress
         self.ran = 0
+        self.lock = threading.Lock()
 
-    def evaluate(self, tasks: list[Task], on_record: Callable[[RunRecord], None] | None = None
-                 ) -> list[RunRecord]:
+    def evaluate(self, tasks: list[Task]) -> list[RunRecord]:
         from distributed import as_completed  # noqa: PLC0415 (optional dependency)
 
         records: dict[str, RunRecord] = {}
@@ -202,11 +203,10 @@ class Runner:
                 rec = fut.result()
                 self.store.save(rec)
                 records[rec.run_id] = rec
-                self.ran += 1
-                if on_record is not None:
-                    on_record(rec)
-                if self.progress is not None:
-                    self.progress.update(rec.status)
+                with self.lock:
+                    self.ran += 1
+                    if self.progress is not None:
+                        self.progress.update(rec.status)
         except BaseException:
             self.client.cancel(futures, force=True)
             raise

@@ -169,9 +169,14 @@ def search(space: SearchSpace, evaluate: Evaluate, modes: Optional[list[dict]] =
             lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
             if hi > lo:
                 jobs.append((combo, key, float(lo), float(hi)))
-    with ThreadPoolExecutor(max_workers=max(1, min(threads, len(jobs) or 1))) as pool:
+    pool = ThreadPoolExecutor(max_workers=max(1, min(threads, len(jobs) or 1)))
+    try:
         for fut in [pool.submit(_refine, memo, combo, key, lo, hi, space) for combo, key, lo, hi in jobs]:
             fut.result()
+    except BaseException:  # Ctrl-C: do not wait for the refinements (their runs are cancelled)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
     result = SearchResult(memo.order)
     for name, key in OBJECTIVES.items():
         for loop in space.loops:
