@@ -144,3 +144,21 @@ def test_gust_overrides_carry_the_profile_axis_loop_and_run_length():
                                            "taper": 1e3}],
                     "simulation.duration": 782.0, "control.enabled": True}
     assert "control.enabled" not in worst.gust_overrides(c, 60.0, 700.0, has_control=False)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--axes", "z"], ["--axes = 'z'", "allowed are x, y"]),
+    (["--loops", "closed"], ["--loops = 'closed'", "allowed are open"]),
+    (["--profile", "jet=14000:10000:1000:10"], ["--profile", "NAME=LO:HI:TAPER:AMPLITUDE"]),
+    (["--durations", "5:1"], ["--durations = '5:1'", "0 < LO < HI"]),
+    (["--coarse", "2"], ["--coarse = 2", "at least 3"]),
+    (["--set", "tether.elements=0"], ["tether.elements = 0", ">= 1 and <= 4000"]),
+])
+def test_bad_search_exits_2_before_any_run(tmp_path, capsys, argv, words):
+    from tetherdyn.cli import main
+
+    out = tmp_path / "out"
+    assert main(["worst-case", "hanging-chain", "--out", str(out), *argv]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and all(w in err for w in words), err
+    assert not out.exists()
