@@ -198,6 +198,11 @@ def write_json_atomic(obj, path) -> Path:
     non-finite floats (NaN, inf) become ``null`` so any JSON parser accepts the file.
     """
     text = json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n"
+    return write_text_atomic(text, path)
+
+
+def write_text_atomic(text: str, path) -> Path:
+    """Write ``text`` (UTF-8) at ``path`` atomically; returns the Path."""
     return _atomic_write(Path(path), lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from tetherdyn.io.results import _atomic_write, read_dataset, write_dataset
+from tetherdyn.io.results import read_dataset, write_dataset, write_text_atomic
 
 HISTORIES = {  # variable of a run's file: (units, long name)
     "altitude_deviation": ("m", "balloon altitude deviation from t = 0, z_b(t) - z_b(0)"),
@@ -92,9 +92,7 @@ class Store:
     def write_outputs(self, records: list[RunRecord]) -> dict:
         """``sweep.nc`` and ``metrics.csv`` of ``records`` (in their order); the paths."""
         nc = write_dataset(gather(records), self.folder / "sweep.nc")
-        text = table_csv(records)
-        table = _atomic_write(self.folder / "metrics.csv",
-                              lambda tmp: tmp.write_text(text, encoding="utf-8"))
+        table = write_text_atomic(csv_text(table_rows(records)), self.folder / "metrics.csv")
         return {"dataset": str(nc), "table": str(table)}
 
 
@@ -150,9 +148,9 @@ def table_rows(records: list[RunRecord]) -> list[dict]:
             for r in records]
 
 
-def table_csv(records: list[RunRecord]) -> str:
-    """The tidy table as CSV text (inputs that are tables or arrays as JSON)."""
-    rows = table_rows(records)
+def csv_text(rows: list[dict]) -> str:
+    """Rows (dicts with the first row's keys) as CSV text: tables, arrays and booleans as
+    JSON, floats as their repr (round-trips exactly)."""
     out = io.StringIO()
     if rows:
         writer = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")

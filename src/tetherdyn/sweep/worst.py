@@ -29,8 +29,10 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from tetherdyn.errors import ScenarioError
+from tetherdyn.io.results import write_text_atomic
 
 from .spec import SweepSpec, resolve
+from .store import csv_text
 
 OBJECTIVES = {"stress": "stress_increase_Pa", "altitude": "altitude_deviation_m"}
 AXES = {"x": "in-plane", "y": "out-of-plane"}
@@ -338,19 +340,8 @@ def summary_lines(result: SearchResult) -> list[str]:
 def write_search(result: SearchResult, setup: WorstCaseSetup, store) -> dict:
     """``evaluations.csv`` (every run of the search) and the gathered ``sweep.nc`` /
     ``metrics.csv`` into the store's folder; returns the JSON document of the search."""
-    import csv  # noqa: PLC0415 (only when writing)
-    import io  # noqa: PLC0415
-
-    from tetherdyn.io.results import _atomic_write  # noqa: PLC0415
-
     rows = result.rows()
-    text = io.StringIO()
-    if rows:
-        writer = csv.DictWriter(text, fieldnames=list(rows[0]), lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-    table = _atomic_write(store.folder / "evaluations.csv",
-                          lambda tmp: tmp.write_text(text.getvalue(), encoding="utf-8"))
+    table = write_text_atomic(csv_text(rows), store.folder / "evaluations.csv")
     records = [store.load(e.metrics["run_id"]) for e in result.evaluations if "run_id" in e.metrics]
     paths = store.write_outputs([r for r in records if r is not None])
     space = setup.space
