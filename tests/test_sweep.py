@@ -157,5 +157,5 @@ def test_ctrl_c_stops_the_sweep_and_its_workers_and_keeps_finished_runs(tmp_path
     gone, alive = psutil.wait_procs(workers, timeout=10)
     assert not alive, f"workers left running {stopped:.1f} s after Ctrl-C"
     assert not list(out.glob("**/*.tmp"))
-    finished = list((out / "runs").glob("*.nc")) if (out / "runs").exists() else []
+    finished = list((out / "runs").glob("*.npz")) if (out / "runs").exists() else []
     assert all(Store(out).finished(p.stem) is not None for p in finished)

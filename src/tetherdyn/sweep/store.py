@@ -2,11 +2,13 @@
 
 Layout of the output folder:
 
-- ``runs/<run id>.nc`` -- each finished run (completed or failed), written atomically
-  (:func:`tetherdyn.io.results.write_dataset`) as soon as it arrives: its inputs, status and
-  message, per-run metrics, and the critical-parameter histories (altitude deviation
+- ``runs/<run id>.npz`` -- each finished run (completed or failed), written atomically (a
+  temporary file renamed into place, :mod:`tetherdyn.io.results`) as soon as it arrives: its
+  inputs, status and message, per-run metrics (as JSON), and the critical-parameter histories
+  (altitude deviation
   z_b(t) - z_b(0) [m], increase of the maximum longitudinal stress sigma(t) - sigma(0) [Pa]).
-  A run whose file exists is not run again (resume);
+  A run whose file exists is not run again (resume). NumPy's .npz rather than netCDF: a
+  client storing hundreds of short runs spends ~20 ms per file instead of ~1 s;
 - ``sweep.nc`` -- every run of the sweep gathered, dims ``run`` x ``time`` (runs of other
   lengths padded with NaN), the inputs and metrics as variables along ``run``;
 - ``metrics.csv`` -- the tidy table: one row per run, its inputs, status and metrics.
@@ -23,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from tetherdyn.io.results import read_dataset, write_dataset, write_text_atomic
+from tetherdyn.io.results import _atomic_write, write_dataset, write_text_atomic
 
 HISTORIES = {  # variable of a run's file: (units, long name)
     "altitude_deviation": ("m", "balloon altitude deviation from t = 0, z_b(t) - z_b(0)"),
@@ -45,20 +47,20 @@ class RunRecord:
     time: np.ndarray = field(default_factory=lambda: np.zeros(0))  # s
     histories: dict = field(default_factory=dict)  # name of HISTORIES -> (time,) array
 
-    def to_dataset(self) -> xr.Dataset:
-        data = {name: (("time",), np.asarray(self.histories.get(name, np.full(self.time.size, np.nan)),
-                                             float), {"units": u, "long_name": ln})
-                for name, (u, ln) in HISTORIES.items()}
-        return xr.Dataset(data, coords={"time": ("time", np.asarray(self.time, float), {"units": "s"})},
-                          attrs={"run_id": self.run_id, "status": self.status, "message": self.message,
-                                 "inputs_json": json.dumps(self.inputs),
-                                 "metrics_json": json.dumps(self.metrics)})
+    def write(self, fh) -> None:
+        """Write the record as .npz to the open binary file ``fh``."""
+        meta = {"run_id": self.run_id, "status": self.status, "message": self.message,
+                "inputs": self.inputs, "metrics": self.metrics}
+        arrays = {name: np.asarray(v, float) for name, v in self.histories.items() if name in HISTORIES}
+        np.savez(fh, meta=np.array(json.dumps(meta)), time=np.asarray(self.time, float), **arrays)
 
     @classmethod
-    def from_dataset(cls, ds) -> "RunRecord":
-        return cls(ds.attrs["run_id"], json.loads(ds.attrs["inputs_json"]), ds.attrs["status"],
-                   ds.attrs.get("message", ""), json.loads(ds.attrs["metrics_json"]),
-                   ds["time"].values, {name: ds[name].values for name in HISTORIES if name in ds})
+    def read(cls, path: Path) -> "RunRecord":
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            histories = {name: data[name] for name in HISTORIES if name in data.files}
+            return cls(meta["run_id"], meta["inputs"], meta["status"], meta["message"], meta["metrics"],
+                       data["time"], histories)
 
 
 class Store:
@@ -69,7 +71,7 @@ class Store:
         self.runs = self.folder / "runs"
 
     def path(self, run_id: str) -> Path:
-        return self.runs / f"{run_id}.nc"
+        return self.runs / f"{run_id}.npz"
 
     def load(self, run_id: str) -> RunRecord | None:
         """The stored record of ``run_id``, or None when there is none (or it is unreadable)."""
@@ -77,8 +79,8 @@ class Store:
         if not path.is_file():
             return None
         try:
-            return RunRecord.from_dataset(read_dataset(path))
-        except (OSError, KeyError, ValueError):  # a foreign or damaged file: run it again
+            return RunRecord.read(path)
+        except (OSError, KeyError, ValueError, EOFError):  # a foreign or damaged file: run it again
             return None
 
     def finished(self, run_id: str) -> RunRecord | None:
@@ -87,7 +89,11 @@ class Store:
         return rec if rec is not None and rec.status in DONE else None
 
     def save(self, record: RunRecord) -> Path:
-        return write_dataset(record.to_dataset(), self.path(record.run_id))
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as fh:
+                record.write(fh)
+
+        return _atomic_write(self.path(record.run_id), write)
 
     def write_outputs(self, records: list[RunRecord]) -> dict:
         """``sweep.nc`` and ``metrics.csv`` of ``records`` (in their order); the paths."""
