@@ -166,8 +166,8 @@ def _ship_run(ship_x, altitude_dev, nt=401):
 
 
 def test_settling_flags_a_ship_still_drifting_and_a_growing_response():
+    from tetherdyn.analysis.metrics import critical_parameters
     from tetherdyn.scenarios.schema import Ship
-    from tetherdyn.study.metrics import critical_parameters
 
     ship = Ship()
     decaying = _ship_run(lambda t: 50 * np.exp(-t / 50) * np.sin(t / 10),
@@ -263,9 +263,9 @@ def test_build_report_from_a_synthetic_study(tmp_path):
     """The whole document from a study record with synthetic runs: every section, the ship
     and settling checks in the summary, the figures and the 3-D view embedded."""
     from test_plotting import ship_run
+    from tetherdyn.analysis.metrics import critical_parameters
     from tetherdyn.io import write_dataset
     from tetherdyn.scenarios.schema import Ship
-    from tetherdyn.study.metrics import critical_parameters
 
     ds = ship_run(nt=21)
     runs = []

@@ -18,7 +18,7 @@ LAYERS = (
     ("numerics",),
     ("io",),
     ("solvers",),
-    ("control", "analysis", "energy"),
+    ("control", "analysis", "energy", "sweep"),
     ("plotting",),
     ("validation", "study"),
     ("cli",),

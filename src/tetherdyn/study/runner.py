@@ -26,13 +26,13 @@ from tetherdyn.study.manifest import Manifest
 
 def execute(run: Run, outdir: str) -> dict:
     """Simulate one run; write ``outdir/<key>.nc``; return its record (metrics or failure)."""
+    from tetherdyn.analysis.metrics import critical_parameters
     from tetherdyn.errors import IntegrationError
     from tetherdyn.io.results import write_dataset
     from tetherdyn.scenarios.loader import list_builtin, load_scenario
     from tetherdyn.solvers.simulate import simulate
     from tetherdyn.study import control
     from tetherdyn.study.cases import base_scenario_name
-    from tetherdyn.study.metrics import critical_parameters
     from tetherdyn.study.steady_profile import trim
 
     started = time.perf_counter()

@@ -11,9 +11,9 @@ import math
 import time
 from pathlib import Path
 
+from tetherdyn.analysis.metrics import CRITICAL, reduction
 from tetherdyn.study import cases as C
 from tetherdyn.study import control
-from tetherdyn.study.metrics import CRITICAL, reduction
 
 THESIS_REDUCTION = {"in-plane": 65.0, "out-of-plane": 90.0}  # %, the thesis's practical controllers
 # drag-coefficient sweeps, each through the nominal value (0.2 and 1.2) and on both sides of it
@@ -91,10 +91,17 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
 
     manifest = Manifest(outdir, configuration_hash(runs))
     records = run_all(runs, outdir / "runs", workers, progress, manifest)
+    from tetherdyn.study.runner import Interrupted
+    from tetherdyn.study.worst_gust import worst_gust_section
+
+    try:
+        searched = worst_gust_section(outdir, quick, loops, workers, progress)
+    except KeyboardInterrupt:  # the search's own runs are kept in outdir/worst-gust
+        raise Interrupted(len(records), len(records)) from None
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,
-             "cases": case_table(records), "cost_study": cost_table(records)}
+             "cases": case_table(records), "cost_study": cost_table(records), "worst_gust": searched}
     from tetherdyn.study.content import build_report
 
     study["figures"] = build_report(study, outdir)
