@@ -33,11 +33,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import cases  # noqa: E402
 from tetherdyn.model.extensible import build_model, evaluate  # noqa: E402
+from tetherdyn.numerics.banded import band_half_width  # noqa: E402
+from tetherdyn.numerics.differences import acceleration_jacobian  # noqa: E402
 from tetherdyn.numerics.jacobian import (  # noqa: E402
-    acceleration_jacobian,
     acceleration_jacobian_analytic,
     analytic_jacobian_work,
-    band_half_width,
 )
 from tetherdyn.solvers.simulate import simulate  # noqa: E402
 from tetherdyn.solvers.steady import solve_steady  # noqa: E402

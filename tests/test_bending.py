@@ -7,7 +7,7 @@ import scipy.sparse.linalg as spla
 
 from scenario_factory import STILL_AIR
 from tetherdyn.model.extensible import build_model
-from tetherdyn.numerics.jacobian import SparseDifferentiator
+from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.physics.tether import bending_forces, element_geometry
 from tetherdyn.scenarios.schema import Scenario
 

@@ -14,7 +14,7 @@ from scenario_factory import hanging_chain, tethered_balloon
 from tetherdyn.cli import main
 from tetherdyn.model.chain import ChainModel, SlackLinkWarning
 from tetherdyn.model.extensible import build_model
-from tetherdyn.numerics.jacobian import SparseDifferentiator
+from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.scenarios.loader import list_builtin, load_scenario
 from tetherdyn.solvers.simulate import simulate
 from tetherdyn.solvers.steady import solve_steady

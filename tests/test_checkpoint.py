@@ -18,7 +18,7 @@ from tetherdyn.scenarios import load_scenario
 from tetherdyn.scenarios.loader import scenario_to_toml
 from tetherdyn.solvers.simulate import simulate
 
-sim_mod = importlib.import_module("tetherdyn.solvers.simulate")
+radau = importlib.import_module("tetherdyn.numerics.radau")
 
 LAB = {"simulation.duration": 12.0, "environment.gusts[0].start": 2.0,
        "simulation.output_interval": 0.1}
@@ -28,7 +28,7 @@ DATA = ("position", "velocity", "tension", "wind", "base_force", "max_longitudin
 @pytest.fixture
 def small_chunks(monkeypatch):
     """Return to Python every ~10 steps, so that a short run has many chunk ends."""
-    monkeypatch.setattr(sim_mod, "NATIVE_CHUNK_WORK", 600)
+    monkeypatch.setattr(radau, "NATIVE_CHUNK_WORK", 600)
 
 
 def _assert_same_run(a, b):

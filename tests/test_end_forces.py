@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
+from tetherdyn.analysis.steady_report import steady_state
 from tetherdyn.model.end_forces import end_forces
 from tetherdyn.model.extensible import build_model
 from tetherdyn.solvers.simulate import simulate
-from tetherdyn.solvers.steady import solve_steady, steady_state
+from tetherdyn.solvers.steady import solve_steady
 
 WIND = {"profile": "uniform", "speed": 4.0}
 

@@ -6,11 +6,8 @@ import pytest
 
 from scenario_factory import tethered_balloon
 from tetherdyn.model.extensible import build_model
-from tetherdyn.numerics.jacobian import (
-    acceleration_jacobian_analytic,
-    analytic_jacobian_work,
-    band_half_width,
-)
+from tetherdyn.numerics.banded import band_half_width
+from tetherdyn.numerics.jacobian import acceleration_jacobian_analytic, analytic_jacobian_work
 from tetherdyn.solvers.steady import solve_steady
 
 

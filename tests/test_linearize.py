@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
+from tetherdyn.analysis.steady_report import steady_state
 from tetherdyn.cli import main
+from tetherdyn.errors import LinearisationError
 from tetherdyn.model.extensible import build_model
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.solvers.linearize import LinearModel, compare, linearize
-from tetherdyn.solvers.steady import solve_steady, steady_state
+from tetherdyn.solvers.steady import solve_steady
 
 TOL = 1e-6
 WIND = {"profile": "uniform", "speed": 5.0}
@@ -160,9 +162,9 @@ def test_linear_model_round_trips_through_its_file(tmp_path):
 
 
 def test_bad_requests_are_refused():
-    with pytest.raises(ValueError, match="allowed are numerical, closed-form or auto"):
+    with pytest.raises(LinearisationError, match="allowed are numerical, closed-form or auto"):
         linearize(windy(), "symbolic")
-    with pytest.raises(ValueError, match="extensible tether only"):
+    with pytest.raises(LinearisationError, match="extensible tether"):
         linearize(windy(tether={"model": "inextensible", "youngs_modulus": None}), "closed-form")
     with pytest.raises(KeyError, match="no output named"):
         linearize(windy(), "closed-form").index("output", "altitude")

@@ -83,8 +83,8 @@ def test_inextensible_chain_modes_match_a_stiff_extensible_tether():
 
 
 def test_mode_and_steady_plots_are_written(tmp_path):
+    from tetherdyn.analysis.steady_report import steady_state
     from tetherdyn.plotting.linear import plot_modes, plot_steady
-    from tetherdyn.solvers.steady import steady_state
 
     sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 3.0}},
                           tether={"elements": 6, "drag_coefficient": 1.2})

@@ -14,10 +14,14 @@ import numpy as np
 import pytest
 
 from tetherdyn.errors import IntegrationError
+from tetherdyn.numerics.radau_kernels import NATIVE_NOT_FINITE, SF_H
+from tetherdyn.numerics.samples import allocate_recording
 from tetherdyn.scenarios import load_scenario
+from tetherdyn.solvers.run_output import sample_times
 from tetherdyn.solvers.simulate import simulate
 
 sim_mod = importlib.import_module("tetherdyn.solvers.simulate")
+radau = importlib.import_module("tetherdyn.numerics.radau")
 
 TD = [sys.executable, "-m", "tetherdyn.cli"]
 VERTICAL = ["--duration", "1", "--no-progress", "--set", "simulation.initial=vertical"]
@@ -102,8 +106,8 @@ def test_non_finite_control_thrust_fails_at_the_update():
 def _native(scenario):
     model = sim_mod.build_model(scenario)
     y0 = model.pack(sim_mod.straight_configuration(model))
-    solver = sim_mod.NativeRadau(model, 1e-6, np.full(2 * model.n_dof, 1e-6), 1.0)
-    rec = sim_mod._Recording.allocate(model, sim_mod.sample_times(0.5, 1.0))
+    solver = radau.Radau(model, 1e-6, np.full(2 * model.n_dof, 1e-6), 1.0, 1.5, 1e-3)
+    rec = allocate_recording(model, sample_times(0.5, 1.0))
     solver.start(0.0, y0, 1.0)
     return solver, rec
 
@@ -112,8 +116,8 @@ def _native(scenario):
 def test_native_step_size_comparisons_are_nan_safe(h):
     """Whatever sets the step to NaN, the compiled loop returns a failure code."""
     solver, rec = _native(_lab(**{"simulation.initial": "vertical"}))
-    solver.sf[sim_mod.SF_H] = h
-    assert solver.advance(1.0, 400, rec) == sim_mod.NATIVE_NOT_FINITE
+    solver.sf[SF_H] = h
+    assert solver.advance(1.0, 400, rec) == NATIVE_NOT_FINITE
 
 
 def test_native_non_finite_error_estimate_ends_in_a_failure():
@@ -130,8 +134,8 @@ def test_chunks_are_bounded_by_work():
     so Ctrl-C is seen promptly on a big model too."""
     small = _native(_lab(**{"simulation.initial": "vertical"}))[0]
     big = _native(_lab(**{"simulation.initial": "vertical", "tether.elements": 400}))[0]
-    assert big.chunk * big.model.n_dof <= 2 * sim_mod.NATIVE_CHUNK_WORK
-    assert small.chunk <= sim_mod.NATIVE_CHUNK and big.chunk < small.chunk
+    assert big.chunk * big.model.n_dof <= 2 * radau.NATIVE_CHUNK_WORK
+    assert small.chunk <= radau.NATIVE_CHUNK and big.chunk < small.chunk
 
 
 def test_ctrl_c_stops_a_long_native_run(tmp_path):
@@ -159,16 +163,16 @@ def test_a_chunk_may_end_between_the_samples_of_one_step(monkeypatch):
     scenario = _lab(**{"simulation.output_interval": 0.001})
     whole = simulate(scenario).dataset
     calls = []
-    advance = sim_mod.NativeRadau.advance
+    advance = radau.Radau.advance
 
     def counting(self, *args):
         calls.append(self.t)
         return advance(self, *args)
 
-    monkeypatch.setattr(sim_mod, "NATIVE_CHUNK_WORK", 1)  # chunk = NATIVE_CHUNK_MIN evaluations
-    monkeypatch.setattr(sim_mod.NativeRadau, "advance", counting)
+    monkeypatch.setattr(radau, "NATIVE_CHUNK_WORK", 1)  # chunk = NATIVE_CHUNK_MIN evaluations
+    monkeypatch.setattr(radau.Radau, "advance", counting)
     chunked = simulate(scenario)
     steps = chunked.summary["steps"]
-    assert len(calls) >= 1000 / sim_mod.NATIVE_CHUNK_MIN > 2 * steps
+    assert len(calls) >= 1000 / radau.NATIVE_CHUNK_MIN > 2 * steps
     for name in ("position", "velocity", "tension", "wind"):
         np.testing.assert_array_equal(chunked.dataset[name].values, whole[name].values)

@@ -9,7 +9,7 @@ import pytest
 from scenario_factory import hanging_chain
 from tetherdyn.model.extensible import build_model
 from tetherdyn.model.parameters import rotational_stiffness, sample_damping_coefficient
-from tetherdyn.numerics.jacobian import SparseDifferentiator
+from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.scenarios.schema import BendingRule
 from tetherdyn.solvers.steady import solve_steady
 

@@ -284,9 +284,9 @@ def test_decay_envelope_is_drawn_at_full_size(tmp_path, figures):
 
 def test_steady_and_mode_figures_read_right(tmp_path, figures):
     from scenario_factory import tethered_balloon
+    from tetherdyn.analysis.steady_report import steady_state
     from tetherdyn.plotting.linear import plot_modes, plot_steady
     from tetherdyn.solvers.modes import modes
-    from tetherdyn.solvers.steady import steady_state
 
     sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 3.0}},
                           tether={"elements": 6, "drag_coefficient": 1.2})

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
+from tetherdyn.errors import ScenarioError
 from tetherdyn.model.extensible import build_model
 from tetherdyn.scenarios.schema import PowerLawWind
 from tetherdyn.solvers.shooting import convergence_study, solve_cable
@@ -90,5 +91,5 @@ def test_a_heavy_line_in_wind_hangs_in_a_taut_u_below_the_base():
 
 def test_shooting_needs_a_balloon_over_a_held_base():
     sc = tethered_balloon(balloon=None, top={"kind": "pinned", "position": [0.0, 0.0, 90.0]})
-    with pytest.raises(ValueError, match="needs a balloon"):
+    with pytest.raises(ScenarioError, match="needs a balloon"):
         solve_cable(sc)

@@ -8,20 +8,15 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
+from tetherdyn.analysis.steady_report import SteadyStateReport, length_for_altitude, steady_state
 from tetherdyn.cli import main
+from tetherdyn.errors import ScenarioError
 from tetherdyn.model.extensible import build_model
 from tetherdyn.numerics.equilibrium import newton
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.solvers import steady
 from tetherdyn.solvers.shooting import solve_cable
-from tetherdyn.solvers.steady import (
-    SteadyStateReport,
-    length_for_altitude,
-    solve_steady,
-    steady_state,
-    straight_configuration,
-    with_length,
-)
+from tetherdyn.solvers.steady import solve_steady, straight_configuration, with_length
 
 WIND = {"profile": "uniform", "speed": 5.0}
 DRAG = {"tether": {"drag_coefficient": 1.2, "elements": 8}, "balloon": {"drag_coefficient": 0.4}}
@@ -160,7 +155,7 @@ def test_target_altitude_length_of_a_straight_blown_line():
 
 
 def test_unreachable_target_altitude_raises():
-    with pytest.raises(ValueError, match="target altitude"):
+    with pytest.raises(ScenarioError, match="target altitude"):
         length_for_altitude(windy(), -5.0)
 
 

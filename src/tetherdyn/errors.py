@@ -1,10 +1,19 @@
 """Exceptions that tetherdyn raises on purpose: one hierarchy under :class:`TetherdynError`.
 
-The CLI maps them to exit codes in one place (``tetherdyn.cli.EXIT_CODES``):
+The CLI maps them to exit codes by class in one place (``tetherdyn.cli.EXIT_CODES``)::
 
-- :class:`ScenarioError` (bad input: scenario file, override, option, a file it names,
-  an output path): exit code 2;
-- :class:`IntegrationError` (the time integration failed): exit code 1.
+    TetherdynError
+    +-- ScenarioError          bad input: scenario file, override, option, a file it names,
+    |   |                      an output path (exit 2)
+    |   +-- LinearisationError a linearisation the model does not allow (exit 2)
+    |   +-- DesignError        a control design that cannot be made: not stabilisable, a
+    |                          Riccati solution that is not usable (exit 2)
+    +-- IntegrationError       a computation failed: the time integration (exit 1)
+        +-- SteadyStateError   no steady state: the Newton solve, the length search or what
+                               needs a steady state to start from (exit 1)
+
+Subclasses keep the exit code of their parent, so ``except ScenarioError`` and
+``except IntegrationError`` catch them too.
 
 Anything else escaping a command is a bug in tetherdyn: the CLI reports it as an internal
 error (exit code 3).
@@ -82,3 +91,25 @@ class IntegrationError(TetherdynError):
         if self.quantity:
             head += f" ({self.quantity})"
         return f"{head}: {self.message}" if self.message else head
+
+
+class SteadyStateError(IntegrationError):
+    """No steady state: a steady solve did not converge, or a search over steady states
+    (a length for a target altitude) found none; ``message`` says why and what was tried.
+    Everything that needs a steady state (a run that starts from one, linearisation,
+    a controller, a study case) raises this one type."""
+
+    def __init__(self, message: str, *, time: Optional[float] = None, partial: Any = None):
+        super().__init__(message, time=time, quantity="steady state", partial=partial)
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class LinearisationError(ScenarioError):
+    """A linearisation the model does not allow (e.g. the closed form of a tether model
+    that has none)."""
+
+
+class DesignError(ScenarioError):
+    """A control design that cannot be made for this plant and these weights."""

@@ -21,7 +21,7 @@ from numba.core import event
 # the kernels it calls, so these tell whether a path compiles.
 MODEL_KERNELS = (("tetherdyn.model.extensible", "evaluate"),
                  ("tetherdyn.numerics.jacobian", "acceleration_jacobian_analytic"))
-RUN_KERNELS = (*MODEL_KERNELS, ("tetherdyn.solvers.simulate", "native_advance"))
+RUN_KERNELS = (*MODEL_KERNELS, ("tetherdyn.numerics.radau_kernels", "advance"))
 CHAIN_KERNELS = (("tetherdyn.physics.chain", "link_tensions"),)
 COMPILE_ESTIMATE = "45-100 s on 2 cores"  # measured with an empty cache (docs/performance.md)
 

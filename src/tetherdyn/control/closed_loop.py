@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tetherdyn.errors import ScenarioError
+from tetherdyn.errors import ScenarioError, SteadyStateError
 
 AXES = "xyz"
 
@@ -218,7 +218,7 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
 def set_point(design, model, steady) -> tuple[np.ndarray, np.ndarray]:
     """(x0 in the design's state order, u0 per control input [N]) of a model's steady state."""
     if not steady.converged:
-        raise ScenarioError(f"no steady state to control about: {steady.message}")
+        raise SteadyStateError(f"no steady state to control about: {steady.message}")
     x0 = steady.state[state_map(design.state_names, model)]
     u0 = np.array([steady.thrust[AXES.index(n.rsplit("_", 1)[-1])] for n in design.control_names])
     return x0, u0

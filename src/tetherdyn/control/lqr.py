@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from tetherdyn.errors import ScenarioError
+from tetherdyn.errors import DesignError, ScenarioError
 from tetherdyn.scenarios.schema import ControlWeights
 
 # cost output -> (field of ControlWeights giving its allowed size, state used when the linear
@@ -224,13 +224,13 @@ def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
     margin = 1e-9 * max(1.0, float(np.max(np.abs(open_poles))))
     stuck = uncontrollable_modes(A, B, stable_margin=margin)
     if stuck.size:
-        raise ScenarioError(f"the linear model is not stabilisable by {', '.join(lm.input_names[:n_c])}",
-                            [f"uncontrollable mode with eigenvalue {lam:.4g} 1/s" for lam in stuck])
+        raise DesignError(f"the linear model is not stabilisable by {', '.join(lm.input_names[:n_c])}",
+                          [f"uncontrollable mode with eigenvalue {lam:.4g} 1/s" for lam in stuck])
     hidden = unobservable_modes(A, np.sqrt(wz)[:, None] * cz, stable_margin=margin)
     if hidden.size:
-        raise ScenarioError("a marginal or unstable mode is not seen by the LQR cost",
-                            [f"eigenvalue {lam:.4g} 1/s: weigh an output that moves with it "
-                             f"(cost outputs: {', '.join(names)})" for lam in hidden])
+        raise DesignError("a marginal or unstable mode is not seen by the LQR cost",
+                          [f"eigenvalue {lam:.4g} 1/s: weigh an output that moves with it "
+                           f"(cost outputs: {', '.join(names)})" for lam in hidden])
 
     # solve with the thrust in units of its allowance u_max (R ~ effort I), then scale back
     scale = np.sqrt(w.effort / ru)
@@ -239,10 +239,10 @@ def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
     residual = riccati_residual(A, B * scale, Q, R * np.outer(scale, scale), N * scale, S)
     poles = np.linalg.eigvals(A - B @ K)
     if residual > 1e-6 or np.max(poles.real) >= 0.0:
-        raise ScenarioError(f"the Riccati solution ({solver}) is not usable",
-                            [f"relative residual {residual:.3g}, largest real part of the "
-                             f"closed-loop poles {np.max(poles.real):.3g} 1/s; scale the weights "
-                             "or check the linear model for undamped modes"])
+        raise DesignError(f"the Riccati solution ({solver}) is not usable",
+                          [f"relative residual {residual:.3g}, largest real part of the "
+                           f"closed-loop poles {np.max(poles.real):.3g} 1/s; scale the weights "
+                           "or check the linear model for undamped modes"])
     return LqrDesign(
         K=K, S=S, poles=poles, open_loop_poles=open_poles, state_names=list(lm.state_names),
         control_names=list(lm.input_names[:n_c]), x0=np.asarray(lm.x0, float).copy(),

@@ -47,8 +47,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from tetherdyn.environment.wind import GUST_RAMP, GUST_STEP, WindField
+from tetherdyn.errors import LinearisationError, SteadyStateError
 from tetherdyn.model.extensible import TetherModel
-from tetherdyn.numerics.jacobian import SparseDifferentiator
+from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.numerics.tangent import WindBand, mass_matrix, tangent_matrices
 from tetherdyn.physics.stresses import axial_stress, bending_stress
 
@@ -57,7 +58,6 @@ REL_STEP = 1e-6  # position step, of the element length
 VELOCITY_STEP = 1e-5  # velocity and wind-offset step, of the largest wind speed (at least 1 m/s)
 OUTPUT_VELOCITY_FACTOR = 1000.0  # larger velocity step for the outputs (see _numerical)
 BETA_LINEAR = 1e-3  # rad: a smaller bend angle leaves its bending stress out of the linear max_stress
-FILE_KIND = "tetherdyn linear model"
 
 
 @dataclass
@@ -111,86 +111,23 @@ class LinearModel:
         return names.index(name)
 
     def to_dataset(self):
-        """xarray Dataset: names as coordinates, units as attributes or coordinates."""
-        import xarray as xr  # noqa: PLC0415
+        """xarray Dataset (:func:`tetherdyn.io.linear_model_file.linear_model_dataset`)."""
+        from tetherdyn.io.linear_model_file import linear_model_dataset  # noqa: PLC0415 (xarray)
 
-        from tetherdyn import __version__  # noqa: PLC0415
-
-        dofs = self.state_names[: self.n_dof]
-        controls = self.input_names[: self.n_control]
-        disturbances = self.input_names[self.n_control:]
-
-        def var(dims, values, units, long_name):
-            return (dims, np.asarray(values, float), {"units": units, "long_name": long_name})
-
-        data = {
-            "A": var(("state", "state_in"), self.A, "1/s or 1/s^2", "state matrix"),
-            "B": var(("state", "input"), self.B, "mixed", "input matrix"),
-            "C": var(("output", "state_in"), self.C, "mixed", "output matrix"),
-            "D": var(("output", "input"), self.D, "mixed", "feedthrough matrix"),
-            "x0": var(("state",), self.x0, "m or m/s", "equilibrium state"),
-            "y0": var(("output",), self.y0, "mixed", "outputs at the equilibrium"),
-            "u0": var(("control",), self.u0, "N", "control inputs at the equilibrium"),
-            "M": var(("dof", "dof_in"), self.M, "kg", "mass matrix"),
-            "C_damping": var(("dof", "dof_in"), self.C_damping, "N s/m", "damping matrix"),
-            "K": var(("dof", "dof_in"), self.K, "N/m", "stiffness matrix"),
-            "B_u": var(("dof", "control"), self.B_u, "1", "force per control input"),
-            "B_w": var(("dof", "disturbance"), self.B_w, "N s/m", "force per wind offset"),
-            "B_wdot": var(("dof", "disturbance"), self.B_wdot, "kg",
-                          "force per wind acceleration (balloon fluid inertia)"),
-            "band_axis": (("disturbance",), np.array([b[1] for b in self.wind_bands], int)),
-            "band_lower": var(("disturbance",), [b[2] for b in self.wind_bands], "m",
-                              "lower altitude of the disturbance band"),
-            "band_upper": var(("disturbance",), [b[3] for b in self.wind_bands], "m",
-                              "upper altitude of the disturbance band"),
-        }
-        coords = {
-            "state": self.state_names, "state_in": self.state_names, "input": self.input_names,
-            "output": self.output_names, "dof": dofs, "dof_in": dofs, "control": controls,
-            "disturbance": disturbances,
-            "input_units": ("input", self.input_units), "output_units": ("output", self.output_units),
-        }
-        attrs = {"kind": FILE_KIND, "scenario_name": self.scenario_name, "method": self.method,
-                 "n_control": self.n_control, "warnings": "\n".join(self.warnings),
-                 "tetherdyn_version": __version__,
-                 "state_definition": "x = [dq, dq' - M^-1 B_wdot dw] (docs/linearisation.md)",
-                 "max_stress_definition": "longitudinal stress of the element with the largest "
-                                          "one at the steady state, linearised there"}
-        attrs.update({f"info_{k}": v for k, v in self.info.items()
-                      if isinstance(v, (int, float, str))})
-        return xr.Dataset(data, coords=coords, attrs=attrs)
+        return linear_model_dataset(self)
 
     def save(self, path) -> Path:
         """Write :meth:`to_dataset` to netCDF atomically."""
-        from tetherdyn.io.results import write_dataset  # noqa: PLC0415
+        from tetherdyn.io.linear_model_file import write_linear_model  # noqa: PLC0415 (xarray)
 
-        return write_dataset(self.to_dataset(), path)
+        return write_linear_model(self, path)
 
     @classmethod
     def load(cls, path) -> "LinearModel":
         """Read a file written by :meth:`save`."""
-        from tetherdyn.io.results import read_dataset  # noqa: PLC0415
+        from tetherdyn.io.linear_model_file import read_linear_model  # noqa: PLC0415 (xarray)
 
-        ds = read_dataset(path)
-        if ds.attrs.get("kind") != FILE_KIND:
-            raise ValueError(f"{path}: not a tetherdyn linear-model file")
-        names = [str(n) for n in ds["disturbance"].values]
-        bands = [(n, int(a), float(lo), float(hi)) for n, a, lo, hi in zip(
-            names, ds["band_axis"].values, ds["band_lower"].values, ds["band_upper"].values)]
-        return cls(
-            A=ds["A"].values, B=ds["B"].values, C=ds["C"].values, D=ds["D"].values,
-            state_names=[str(s) for s in ds["state"].values],
-            input_names=[str(s) for s in ds["input"].values],
-            output_names=[str(s) for s in ds["output"].values],
-            n_control=int(ds.attrs["n_control"]), x0=ds["x0"].values, y0=ds["y0"].values,
-            M=ds["M"].values, C_damping=ds["C_damping"].values, K=ds["K"].values,
-            B_u=ds["B_u"].values, B_w=ds["B_w"].values, B_wdot=ds["B_wdot"].values,
-            u0=ds["u0"].values, scenario_name=ds.attrs["scenario_name"],
-            input_units=[str(s) for s in ds["input_units"].values],
-            output_units=[str(s) for s in ds["output_units"].values], wind_bands=bands,
-            method=ds.attrs["method"],
-            warnings=[w for w in str(ds.attrs.get("warnings", "")).split("\n") if w],
-            info={k[5:]: v for k, v in ds.attrs.items() if k.startswith("info_")})
+        return cls(**read_linear_model(path))
 
 
 # --------------------------------------------------------------------------- inputs, outputs
@@ -475,23 +412,24 @@ def linearize(source, method: str = "auto", *, steady=None, sparse: bool = True)
     a :class:`~tetherdyn.solvers.steady.SteadyState` of the same model to reuse; ``sparse``
     (numerical route) uses the coloured differences, else one column at a time.
     A ship is held at the equilibrium by its steady thrust ``u0`` (``model.thrust`` is
-    set to it). Raises ValueError for an unknown method, a closed form asked of a
-    model without one, or a steady state that did not converge.
+    set to it). Raises :class:`LinearisationError` for an unknown method or a closed form asked of a
+    model without one, :class:`SteadyStateError` for a steady state that did not converge.
     """
     from tetherdyn.solvers.steady import has_closed_form, solve_steady  # noqa: PLC0415
 
     if method not in METHODS + ("auto",):
-        raise ValueError(f"method = {method!r}: allowed are {', '.join(METHODS)} or auto")
+        raise LinearisationError(f"method = {method!r}: allowed are {', '.join(METHODS)} or auto")
     model = _as_model(source)
     if method == "auto":
         method = "closed-form" if has_closed_form(model) else "numerical"
     if method == "closed-form" and not has_closed_form(model):
-        raise ValueError(f"method = 'closed-form' is derived for the extensible tether only, not "
-                         f"tether.model = {model.scenario.tether.model.value!r}; use 'numerical'")
+        raise LinearisationError(f"method = 'closed-form' is derived for the extensible tether "
+                                 f"only, not tether.model = {model.scenario.tether.model.value!r}; "
+                                 "use 'numerical'")
     t_start = time.perf_counter()
     st = steady if steady is not None else solve_steady(model)
     if not st.converged:
-        raise ValueError(f"no steady state to linearise about: {st.message}")
+        raise SteadyStateError(f"no steady state to linearise about: {st.message}")
     t_steady = time.perf_counter() - t_start
     wind = model.wind_field.without_gusts()
     n_control = 2 if model.is_ship else 0

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
+from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
 
 SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
@@ -90,9 +91,10 @@ def solve_cable(scenario: Scenario, *, wind=None, rtol: float = 1e-10,
     (a long tether in wind whose lower part skims the sea, a line heavier than the lift).
     """
     if scenario.top.kind is not TopKind.balloon:
-        raise ValueError(f"top.kind = {scenario.top.kind.value!r}: the shooting check needs a balloon")
+        raise ScenarioError(f"top.kind = {scenario.top.kind.value!r}: the shooting check needs a "
+                            "balloon")
     if scenario.base.kind is BaseKind.free:
-        raise ValueError("base.kind = 'free': the shooting check needs a base held in place")
+        raise ScenarioError("base.kind = 'free': the shooting check needs a base held in place")
     tp, atm, wind, bp, g = _cable_terms(scenario, wind)
     ea = tp.axial_rigidity
     d = tp.outer_diameter

@@ -24,7 +24,7 @@ CHANNELS = [("balloon_altitude", "m", 1.0, ("wind_x_full", "wind_x_jet", "wind_x
 
 def linear_section(trim) -> dict:
     """{"modes": ..., "frequency_response": ...} about ``trim`` (:class:`.steady_profile.Trim`);
-    each part says "not available: ..." instead when it cannot be computed."""
+    a failure propagates (the study records the case as failed with its message)."""
     from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
 
     lm = linearize(trim.model, steady=trim.steady)
@@ -40,12 +40,10 @@ def _modes(lm, model) -> dict:
 
 
 def _responses(lm, trim) -> dict:
-    try:
-        from tetherdyn.control.lqr import design_lqr  # noqa: PLC0415
-        from tetherdyn.control.margins import frequency_response  # noqa: PLC0415
-        from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415
-    except ImportError as exc:
-        return {"status": f"not available: {exc.name} missing"}
+    from tetherdyn.control.lqr import design_lqr  # noqa: PLC0415
+    from tetherdyn.control.margins import frequency_response  # noqa: PLC0415
+    from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415
+
     sc = trim.model.scenario
     weights = sc.control.weights.model_dump() if sc.control is not None else {}
     design = design_lqr(lm, weights, max_thrust=sc.base.ship.max_thrust)

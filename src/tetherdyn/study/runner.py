@@ -62,8 +62,6 @@ def execute(run: Run, outdir: str) -> dict:
         record["file"] = str(path)
         if result.dataset.sizes["time"] > 1:
             record.update(critical_parameters(result.dataset, sc.base.ship))
-    except control.ControlUnavailable as exc:
-        record.update(status="not available", message=str(exc))
     except Exception as exc:  # noqa: BLE001 - one failed case must not stop the study
         record.update(status="error", message=f"{type(exc).__name__}: {exc}",
                       traceback=traceback.format_exc(limit=3))

@@ -15,11 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tetherdyn.analysis.steady_report import steady_state
 from tetherdyn.model.extensible import TetherModel, build_model
 from tetherdyn.physics.stresses import bore_pressure, hoop_stress
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.scenarios.schema import Scenario
-from tetherdyn.solvers.steady import solve_steady, steady_state, stresses
+from tetherdyn.solvers.steady import solve_steady, stresses
 from tetherdyn.study.strength import allowables_of, strength_ratio
 
 
@@ -39,10 +40,9 @@ def trim(scenario: Scenario) -> Trim:
     model = build_model(scenario)
     st = solve_steady(model)
     if not st.converged:
-        from tetherdyn.errors import IntegrationError
+        from tetherdyn.errors import SteadyStateError
 
-        raise IntegrationError(f"no steady state for {scenario.name}: {st.message}", time=0.0,
-                               quantity="steady state")
+        raise SteadyStateError(f"no steady state for {scenario.name}: {st.message}", time=0.0)
     model.thrust[:] = st.thrust
     return Trim(model, st.state, st.thrust.copy(), st.positions, st)
 

@@ -1,7 +1,6 @@
 """`tetherdyn study vhatb`: the 20 km case study (thesis ch. 9) from steady state to report.
 
-Sections (each one says "not available: ..." instead of numbers when a module it needs is
-missing): steady state and stress profiles, drag sensitivities, modes, disturbance cases open
+Sections: steady state and stress profiles, drag sensitivities, modes, disturbance cases open
 and closed loop, LQR cost-function study, comparison with the thesis, report.
 """
 from __future__ import annotations
@@ -25,6 +24,7 @@ COST_STUDY_CASES = ("vhatb-in-plane-jet", "vhatb-out-of-plane-jet")
 def _steady_section(quick: bool) -> dict:
     from tetherdyn.scenarios.loader import load_scenario
     from tetherdyn.study.content import scenario_facts
+    from tetherdyn.study.linear import linear_section
     from tetherdyn.study.steady_profile import sensitivity, summary, trim
 
     base, extra = C.base_scenario_name()
@@ -44,24 +44,8 @@ def _steady_section(quick: bool) -> dict:
     s["overrides"] = over
     s["steady_residual"] = tr.steady.residual
     s["positions"] = tr.positions
-    s.update(_linear(tr))
+    s.update(linear_section(tr))
     return s
-
-
-def _linear(tr) -> dict:
-    """Modes and frequency responses (:mod:`.linear`), or why they are not available."""
-    from tetherdyn.study.linear import linear_section
-
-    try:
-        return linear_section(tr)
-    except Exception as exc:  # noqa: BLE001 - an API mismatch must not stop the study
-        why = f"not available: {type(exc).__name__}: {exc}"
-        return {"modes": {"status": why}, "frequency_response": {"status": why}}
-
-
-def _loops() -> tuple[list[str], str | None]:
-    why = control.available()
-    return (["open"] if why else ["open", "closed"]), why
 
 
 def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: bool = True) -> dict:
@@ -75,17 +59,16 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     steady = _steady_section(quick)
-    loops, control_note = _loops()
-    runs = C.study_runs(quick, loops)
-    if control_note is None:  # cost-function study: every weighting on the jet cases
-        extra = [w for w in control.WEIGHTINGS if w != "closed"]
-        runs += [r for r in C.study_runs(quick, extra)
-                 if r.case.name in COST_STUDY_CASES and r.gust_duration == _mid(quick, r.case)]
-        # the design (hence its margins) does not depend on the gust: compute them once per
-        # weighting, and start those slower runs first
-        runs = [dataclasses.replace(r, margins=True) if r.loop != "open" and r.case.name ==
-                COST_STUDY_CASES[0] and r.gust_duration == _mid(quick, r.case) else r for r in runs]
-        runs.sort(key=lambda r: not r.margins)
+    runs = C.study_runs(quick, ["open", "closed"])
+    # cost-function study: every weighting on the jet cases
+    extra = [w for w in control.WEIGHTINGS if w != "closed"]
+    runs += [r for r in C.study_runs(quick, extra)
+             if r.case.name in COST_STUDY_CASES and r.gust_duration == _mid(quick, r.case)]
+    # the design (hence its margins) does not depend on the gust: compute them once per
+    # weighting, and start those slower runs first
+    runs = [dataclasses.replace(r, margins=True) if r.loop != "open" and r.case.name ==
+            COST_STUDY_CASES[0] and r.gust_duration == _mid(quick, r.case) else r for r in runs]
+    runs.sort(key=lambda r: not r.margins)
     from tetherdyn.study.manifest import Manifest, configuration_hash
     from tetherdyn.study.runner import run_all
 
@@ -93,7 +76,7 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     records = run_all(runs, outdir / "runs", workers, progress, manifest)
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
-             "control_status": control_note or "ok", "steady": steady, "runs": records,
+             "steady": steady, "runs": records,
              "cases": case_table(records), "cost_study": cost_table(records)}
     from tetherdyn.study.content import build_report
 

@@ -4,7 +4,7 @@ mode shapes from the numerically linearised right-hand side.
 At rest, ``d(qddot)/dq`` of the nonlinear model is minus the mass-normalised stiffness
 ``M^-1 K`` (damping does not enter a derivative taken at zero velocity). Its
 eigenvalues are ``omega^2``. The derivative is taken by coloured central differences
-(:class:`tetherdyn.numerics.jacobian.SparseDifferentiator`) with steps scaled by the element
+(:class:`tetherdyn.numerics.differences.SparseDifferentiator`) with steps scaled by the element
 length, so lateral coordinates that are zero at equilibrium get a sensible step.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tetherdyn.numerics.jacobian import SparseDifferentiator
+from tetherdyn.numerics.differences import SparseDifferentiator
 
 AXES = {"x": 0, "y": 1, "z": 2}
 

@@ -13,7 +13,7 @@ from tetherdyn.cli import (
     print_json,
 )
 from tetherdyn.cli.commands.steady import print_rows
-from tetherdyn.errors import ScenarioError
+from tetherdyn.errors import ScenarioError, SteadyStateError
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -39,7 +39,7 @@ def cmd_linearize(args: argparse.Namespace) -> int:
     model = build_model(scenario)
     steady = solve_steady(model)
     if not steady.converged:
-        raise ScenarioError(f"scenario {scenario.name!r}: no steady state to linearise about "
+        raise SteadyStateError(f"scenario {scenario.name!r}: no steady state to linearise about "
                             f"({steady.message})")
     closed = has_closed_form(model)
     if args.method == "both" and not closed:

@@ -64,9 +64,9 @@ def cmd_steady(args: argparse.Namespace) -> int:
         plot_dir = check_output("--plot", Path(args.plot) if args.plot else
                                 default_output(scenario.name, "_steady_plots"), folder=True,
                                 default=not args.plot)
+    from tetherdyn.analysis.steady_report import initial_guess, length_for_altitude, steady_state
     from tetherdyn.jit_cache import MODEL_KERNELS
     from tetherdyn.model.extensible import build_model
-    from tetherdyn.solvers.steady import initial_guess, length_for_altitude, steady_state
 
     announce_compile(MODEL_KERNELS)
 
@@ -86,7 +86,7 @@ def cmd_steady(args: argparse.Namespace) -> int:
     if args.target_altitude is not None:
         try:
             found = length_for_altitude(scenario, args.target_altitude)
-        except ValueError as exc:
+        except ScenarioError as exc:
             raise ScenarioError(f"--target-altitude = {args.target_altitude:g}: {exc}") from None
         report = found.report
         doc["target_altitude_m"] = found.target
