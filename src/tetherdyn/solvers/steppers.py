@@ -39,7 +39,8 @@ class Stepper(Protocol):
     failure code; samples recorded so far: ``rec[:samples]``."""
 
     rec: Recording
-    resumable: bool  # checkpoint_state() can be continued bit for bit
+    resumable: bool  # True: also checkpoint_state() -> dict and resume(dataset, state),
+    #                  continued bit for bit
 
     @property
     def t(self) -> float: ...
