@@ -238,11 +238,10 @@ def test_quick_study_tables_are_complete_and_finite(quick_study):
     for row in study["cases"]:
         assert row["status"] == "completed", row
         assert row["open_altitude_deviation_m"] > 0 and row["open_stress_increase_Pa"] > 0
-    if study["control_status"] == "ok":
-        for row in study["cases"]:
-            assert row["altitude_reduction_pct"] > 0, row  # control reduces, not increases
-            assert row["stress_reduction_pct"] > 0, row
-        assert study["cost_study"]
+    for row in study["cases"]:  # the closed loop always runs (no "not available")
+        assert row["altitude_reduction_pct"] > 0, row  # control reduces, not increases
+        assert row["stress_reduction_pct"] > 0, row
+    assert study["cost_study"]
     doc = json.loads((out / "study.json").read_text())
     assert doc["mode"] == "quick"
     assert all((out / "runs" / f"{r['key']}.nc").exists() for r in study["runs"]

@@ -299,7 +299,7 @@ def test_build_report_from_a_synthetic_study(tmp_path):
              max_bending_stress_Pa=1e5, max_longitudinal_stress_Pa=4.79e8, max_hoop_stress_Pa=3.1e8,
              base_force_N=[8.7e5, 0.0, 3.6e6], base_force_elevation_deg=76.0,
              trim_thrust_N=[-8.7e5, 0.0, 0.0])
-    study.update(mode="quick", elements=10, workers=1, control_status="ok", cost_study=[])
+    study.update(mode="quick", elements=10, workers=1, cost_study=[])
     figs = content.build_report(study, tmp_path)
     md = (tmp_path / "report.md").read_text()
     page = (tmp_path / "report.html").read_text()

@@ -67,7 +67,7 @@ def cmd_study(args: argparse.Namespace) -> int:
                   file=sys.stderr)
             return 128 + (signal.SIGTERM if received else signal.SIGINT)
     report = {"summary": study.get("summary", []), "out": str(out), "report_md": str(out / "report.md"), "report_html": str(out / "report.html"),
-              "mode": study["mode"], "wall_time_s": study["wall_time_s"], "control": study["control_status"],
+              "mode": study["mode"], "wall_time_s": study["wall_time_s"],
               "runs": len(study["runs"]),
               "failed": [r["key"] for r in study["runs"] if r["status"] not in ("completed",)]}
     if args.json:
