@@ -8,6 +8,7 @@ import pytest
 
 from scenario_factory import tethered_balloon
 from tetherdyn.analysis.cable import convergence_study
+from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model
 from tetherdyn.scenarios.schema import PowerLawWind
 from tetherdyn.solvers.shooting import solve_cable
@@ -91,5 +92,5 @@ def test_a_heavy_line_in_wind_hangs_in_a_taut_u_below_the_base():
 
 def test_shooting_needs_a_balloon_over_a_held_base():
     sc = tethered_balloon(balloon=None, top={"kind": "pinned", "position": [0.0, 0.0, 90.0]})
-    with pytest.raises(ValueError, match="needs a balloon"):
+    with pytest.raises(ScenarioError, match="needs a balloon"):
         solve_cable(sc)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from tetherdyn.errors import ScenarioError
+from tetherdyn.errors import DesignError, ScenarioError
 from tetherdyn.scenarios.schema import ControlWeights
 
 # cost output -> (field of ControlWeights giving its allowed size, state used when the linear
@@ -244,11 +244,11 @@ def checked_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.
     margin = 1e-9 * max(1.0, float(np.max(np.abs(open_poles))))
     stuck = uncontrollable_modes(A, B, stable_margin=margin)
     if stuck.size:
-        raise ScenarioError(f"the linear model is not stabilisable by {', '.join(input_names)}",
+        raise DesignError(f"the linear model is not stabilisable by {', '.join(input_names)}",
                             [f"uncontrollable mode with eigenvalue {lam:.4g} 1/s" for lam in stuck])
     hidden = unobservable_modes(A, seen, stable_margin=margin)
     if hidden.size:
-        raise ScenarioError("a marginal or unstable mode is not seen by the LQR cost",
+        raise DesignError("a marginal or unstable mode is not seen by the LQR cost",
                             [f"eigenvalue {lam:.4g} 1/s: weigh an output that moves with it "
                              f"(cost outputs: {', '.join(p.cost_outputs)})" for lam in hidden])
     # solve with the thrust in units of its allowance u_max (R ~ effort I), then scale back
@@ -259,7 +259,7 @@ def checked_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.
     residual = riccati_residual(A, B * scale, p.Q, R, p.N * scale, S)
     poles = np.linalg.eigvals(A - B @ K)
     if residual > 1e-6 or np.max(poles.real) >= 0.0:
-        raise ScenarioError(f"the Riccati solution ({solver}) is not usable",
+        raise DesignError(f"the Riccati solution ({solver}) is not usable",
                             [f"relative residual {residual:.3g}, largest real part of the "
                              f"closed-loop poles {np.max(poles.real):.3g} 1/s; scale the weights "
                              "or check the linear model for undamped modes"])
