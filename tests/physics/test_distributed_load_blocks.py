@@ -12,9 +12,10 @@ from tetherdyn.physics.tether import distributed_load_blocks, distributed_loads,
 
 L0 = np.array([30.0])
 DRAG = TetherParams(l0=L0, k=np.ones(1), c=np.zeros(1), kb=np.zeros(2), slack=False,
-                    mass_per_length=0.8, diameter=0.05, cd_normal=1.2, cd_tangential=0.03,
-                    ca_normal=1.0, buoyancy=True, gravity=9.81)
-NO_DRAG = DRAG._replace(cd_normal=0.0, cd_tangential=0.0)
+                    mass_per_length=0.8, outer_diameter=0.05, drag_coefficient=1.2,
+                    tangential_drag_coefficient=0.03, added_mass_coefficient=1.0, buoyancy=True,
+                    gravity=9.81)
+NO_DRAG = DRAG._replace(drag_coefficient=0.0, tangential_drag_coefficient=0.0)
 T = 7.0
 
 
@@ -47,11 +48,11 @@ def test_blocks_equal_central_differences(wind, atmosphere, props):
     ref_r = central(by_r1, r[1], 1e-3)  # a larger step: the weight is 1e7 times the gradient
     mine_r = 0.5 * dr
     mine_r[:, 2] += 0.25 * dz  # the midpoint rises by half of node 1's rise
-    if props.cd_normal > 0:
+    if props.drag_coefficient > 0:
         assert_close(-0.25 * du, ref_v)
     else:
         assert np.all(du == 0.0) and np.max(np.abs(ref_v)) == 0.0
-    if atmosphere.kind == "constant" and props.cd_normal == 0:
+    if atmosphere.kind == "constant" and props.drag_coefficient == 0:
         assert np.max(np.abs(ref_r)) == 0.0 and np.all(mine_r == 0.0)
     else:
         assert_close(mine_r, ref_r, 1e-5)

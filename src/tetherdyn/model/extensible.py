@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import get_type_hints
 
 import numpy as np
 import scipy.sparse as sp
@@ -223,15 +224,10 @@ class TetherModel:
         the scenario's wind."""
         w = self.work
         wind_field = wind_field or self.wind_field
-        tp = self.tether
         return KernelArgs(
             nodes=Nodes(self.dof, self.node_mass, self.kin_node, self.kin_source, self.kin_offset,
                         self.motion, self.motion_table),
-            tether=TetherParams(self.l0, self.k, self.c, self.kb, bool(tp.slack),
-                                float(tp.mass_per_length), float(tp.outer_diameter),
-                                float(tp.drag_coefficient), float(tp.tangential_drag_coefficient),
-                                float(tp.added_mass_coefficient), bool(tp.buoyancy),
-                                float(self.gravity)),
+            tether=tether_params(self),
             has_balloon=bool(self.has_balloon), balloon=self.balloon_props,
             is_ship=bool(self.is_ship), ship=self.ship_props,
             air=Air(self.atmosphere.params, wind_field.spec, wind_field.table, wind_field.gusts),
@@ -326,6 +322,26 @@ class TetherModel:
 
 
 # --------------------------------------------------------------------------- construction
+def tether_params(model: TetherModel) -> TetherParams:
+    """The kernels' tether record, each field filled by its name from, in turn: the model's
+    per-element arrays (``l0``, ``k``, ``c``, ``kb``) and ``gravity``, the derived
+    :class:`~tetherdyn.model.parameters.TetherProperties`, the scenario's ``tether`` table.
+    A coefficient named alike in the schema and in :class:`TetherParams` needs no code here.
+    Scalars are cast to the record's declared type (the compiled kernels' signature)."""
+    own = {"l0": model.l0, "k": model.k, "c": model.c, "kb": model.kb, "gravity": model.gravity}
+    sources = (own, vars(model.tether), model.scenario.tether.__dict__)
+    kinds = get_type_hints(TetherParams)
+    values = {}
+    for name in TetherParams._fields:
+        source = next((s for s in sources if name in s), None)
+        if source is None:
+            raise TypeError(f"TetherParams.{name}: no model array, TetherProperties field or "
+                            "scenario tether key of that name")
+        value = source[name]
+        values[name] = value if kinds[name] is np.ndarray else kinds[name](value)
+    return TetherParams(**values)
+
+
 def _motion_arrays(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
     base = scenario.base
     motion = np.zeros(N_MOTION)

@@ -8,7 +8,7 @@ number here can be printed with :func:`describe`.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 from tetherdyn.environment.atmosphere import Atmosphere
 from tetherdyn.scenarios.schema import BendingRule, Scenario, TetherModel
@@ -111,6 +111,8 @@ def axial_damping_coefficient(scenario_tether, mass_per_length: float, axial_rig
 
 
 def tether_properties(scenario: Scenario) -> TetherProperties:
+    """The constants of ``scenario.tether``: the derived ones computed here, the others copied
+    by name from the scenario (length, elements, outer_diameter, the coefficients, flags)."""
     t = scenario.tether
     outer_area = math.pi * t.outer_diameter**2 / 4.0
     bore_area = math.pi * t.inner_diameter**2 / 4.0
@@ -123,15 +125,12 @@ def tether_properties(scenario: Scenario) -> TetherProperties:
         (t.youngs_modulus or 0.0) * second_moment)
     el = t.length / t.elements
     kb = rotational_stiffness(ei, t.elements, el, t.bending_rule) if t.bending else 0.0
-    return TetherProperties(
-        length=t.length, elements=t.elements, element_length=el,
-        outer_diameter=t.outer_diameter, outer_area=outer_area, wall_area=wall_area,
-        bore_area=bore_area, mass_per_length=mu, axial_rigidity=ea,
-        axial_damping=axial_damping_coefficient(t, mu, ea), flexural_rigidity=ei,
-        rotational_stiffness=kb, second_moment=second_moment,
-        drag_coefficient=t.drag_coefficient,
-        tangential_drag_coefficient=t.tangential_drag_coefficient,
-        added_mass_coefficient=t.added_mass_coefficient, buoyancy=t.buoyancy, slack=t.slack)
+    derived = dict(element_length=el, outer_area=outer_area, wall_area=wall_area,
+                   bore_area=bore_area, mass_per_length=mu, axial_rigidity=ea,
+                   axial_damping=axial_damping_coefficient(t, mu, ea), flexural_rigidity=ei,
+                   rotational_stiffness=kb, second_moment=second_moment)
+    plain = {f.name: getattr(t, f.name) for f in fields(TetherProperties) if f.name not in derived}
+    return TetherProperties(**plain, **derived)
 
 
 def balloon_properties(scenario: Scenario, atmosphere: Atmosphere) -> BalloonProperties | None:

@@ -2,7 +2,7 @@
 floats): parameters apart from the state and the workspace.
 
 Built by :meth:`tetherdyn.model.extensible.TetherModel.kernel_args`; fields are read by name inside
-the kernels (``tether.diameter``, ``balloon.cd``), never by position. SI units throughout.
+the kernels (``tether.outer_diameter``, ``balloon.cd``), never by position. SI units throughout.
 """
 from __future__ import annotations
 
@@ -12,7 +12,12 @@ import numpy as np
 
 
 class TetherParams(NamedTuple):
-    """The tether's per-element constants and its distributed-load coefficients."""
+    """The tether's per-element constants and its distributed-load coefficients.
+
+    Filled by field name (:func:`tetherdyn.model.extensible.tether_params`): a field named
+    like a key of the scenario's ``tether`` table (or a field of
+    :class:`~tetherdyn.model.parameters.TetherProperties`) gets its value with no other code.
+    """
 
     l0: np.ndarray  # (N,) unstretched element lengths l_j [m]
     k: np.ndarray  # (N,) element stiffness k_j = EA / l_j [N/m] (eq. 3.3)
@@ -20,10 +25,10 @@ class TetherParams(NamedTuple):
     kb: np.ndarray  # (N+1,) rotational stiffness k_b per node [N m/rad] (0 at the ends)
     slack: bool  # elements shorter than l_j carry no force
     mass_per_length: float  # mu [kg/m]
-    diameter: float  # outer diameter d [m]
-    cd_normal: float  # normal drag coefficient [-]
-    cd_tangential: float  # tangential (skin friction) drag coefficient [-]
-    ca_normal: float  # normal added-mass coefficient [-]
+    outer_diameter: float  # d [m]
+    drag_coefficient: float  # normal drag coefficient Cd [-]
+    tangential_drag_coefficient: float  # skin friction Cd_t [-]
+    added_mass_coefficient: float  # normal added mass Ca [-]
     buoyancy: bool  # the line displaces air
     gravity: float  # g [m/s^2]
 

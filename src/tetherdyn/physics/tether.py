@@ -237,8 +237,9 @@ def distributed_loads(t, r, v, unit, tether, air, wind_out, added_mass, force):
     unstretched length l_j. Writes the wind at each element midpoint into
     ``wind_out`` and the normal added mass Ca rho A_out l_j into ``added_mass``.
     """
-    mu, d, g = tether.mass_per_length, tether.diameter, tether.gravity
-    cdn, cdt, ca = tether.cd_normal, tether.cd_tangential, tether.ca_normal
+    mu, d, g = tether.mass_per_length, tether.outer_diameter, tether.gravity
+    cdn, cdt = tether.drag_coefficient, tether.tangential_drag_coefficient
+    ca = tether.added_mass_coefficient
     l0 = tether.l0
     area = math.pi * d * d / 4.0
     n_el = l0.shape[0]
@@ -285,7 +286,8 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
     altitude: density gradient (drag, buoyancy) and wind shear (du s). kn = 1/2 rho Cd d l,
     kt = 1/2 rho Cd_t pi d l (eqs. 3.39-3.40).
     """
-    d, cdn, cdt, grav = tether.diameter, tether.cd_normal, tether.cd_tangential, tether.gravity
+    d, grav = tether.outer_diameter, tether.gravity
+    cdn, cdt = tether.drag_coefficient, tether.tangential_drag_coefficient
     atm = air.atm
     area = math.pi * d * d / 4.0
     lj = tether.l0[j]
