@@ -11,7 +11,8 @@ from tetherdyn.physics.tether import axial_blocks, axial_forces, element_geometr
 L0 = np.array([10.0])
 TETHER = TetherParams(l0=L0, k=np.array([2.0e4]), c=np.array([3.0e2]), kb=np.zeros(2),
                       slack=True, mass_per_length=0.0, outer_diameter=0.0, drag_coefficient=0.0,
-                      tangential_drag_coefficient=0.0, added_mass_coefficient=0.0, buoyancy=False,
+                      tangential_drag_coefficient=0.0, added_mass_coefficient=0.0,
+                      lift_coefficient=0.0, buoyancy=False,
                       gravity=9.81)
 
 

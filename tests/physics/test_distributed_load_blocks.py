@@ -1,4 +1,4 @@
-"""physics.tether.distributed_load_blocks (drag, buoyancy gradient, wind shear) against
+"""physics.tether.distributed_load_blocks (drag, lift, buoyancy gradient, wind shear) against
 central differences of distributed_loads, for table and power-law winds, with and without
 a gust, in both atmospheres."""
 from __future__ import annotations
@@ -13,9 +13,16 @@ from tetherdyn.physics.tether import distributed_load_blocks, distributed_loads,
 L0 = np.array([30.0])
 DRAG = TetherParams(l0=L0, k=np.ones(1), c=np.zeros(1), kb=np.zeros(2), slack=False,
                     mass_per_length=0.8, outer_diameter=0.05, drag_coefficient=1.2,
-                    tangential_drag_coefficient=0.03, added_mass_coefficient=1.0, buoyancy=True,
-                    gravity=9.81)
+                    tangential_drag_coefficient=0.03, added_mass_coefficient=1.0,
+                    lift_coefficient=0.0, buoyancy=True, gravity=9.81)
 NO_DRAG = DRAG._replace(drag_coefficient=0.0, tangential_drag_coefficient=0.0)
+DRAG_LIFT = DRAG._replace(lift_coefficient=0.7)
+LIFT_ONLY = NO_DRAG._replace(lift_coefficient=-0.9)
+CASES = {"drag": DRAG, "buoyancy-only": NO_DRAG, "drag+lift": DRAG_LIFT, "lift-only": LIFT_ONLY}
+
+
+def _aerodynamic(props) -> bool:
+    return props.drag_coefficient > 0 or props.lift_coefficient != 0
 T = 7.0
 
 
@@ -28,7 +35,7 @@ def _load(r, v, props, atm, wind):
     return force[0].copy(), length, unit, w
 
 
-@pytest.mark.parametrize("props", [DRAG, NO_DRAG], ids=["drag", "buoyancy-only"])
+@pytest.mark.parametrize("props", list(CASES.values()), ids=list(CASES))
 def test_blocks_equal_central_differences(wind, atmosphere, props):
     rng = np.random.default_rng(5)
     r = np.array([[3.0, -2.0, 70.0], [11.0, 2.0, 98.0]])  # inside the gust band's taper
@@ -48,11 +55,11 @@ def test_blocks_equal_central_differences(wind, atmosphere, props):
     ref_r = central(by_r1, r[1], 1e-3)  # a larger step: the weight is 1e7 times the gradient
     mine_r = 0.5 * dr
     mine_r[:, 2] += 0.25 * dz  # the midpoint rises by half of node 1's rise
-    if props.drag_coefficient > 0:
+    if _aerodynamic(props):
         assert_close(-0.25 * du, ref_v)
     else:
         assert np.all(du == 0.0) and np.max(np.abs(ref_v)) == 0.0
-    if atmosphere.kind == "constant" and props.drag_coefficient == 0:
+    if atmosphere.kind == "constant" and not _aerodynamic(props):
         assert np.max(np.abs(ref_r)) == 0.0 and np.all(mine_r == 0.0)
     else:
         assert_close(mine_r, ref_r, 1e-5)

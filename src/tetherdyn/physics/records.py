@@ -29,6 +29,7 @@ class TetherParams(NamedTuple):
     drag_coefficient: float  # normal drag coefficient Cd [-]
     tangential_drag_coefficient: float  # skin friction Cd_t [-]
     added_mass_coefficient: float  # normal added mass Ca [-]
+    lift_coefficient: float  # cross-flow lift C_L [-] (0: none), physics.tether.distributed_loads
     buoyancy: bool  # the line displaces air
     gravity: float  # g [m/s^2]
 

@@ -227,19 +227,22 @@ def bending_blocks(i, length, unit, kb, hess):
 
 @njit(cache=True, inline="always")
 def distributed_loads(t, r, v, unit, tether, air, wind_out, added_mass, force):
-    """Weight, buoyancy and drag of each element, half to each end node.
+    """Weight, buoyancy, drag and cross-flow lift of each element, half to each end node.
 
     ``tether`` a :class:`~tetherdyn.physics.records.TetherParams`, ``air`` an
     :class:`~tetherdyn.physics.records.Air`. At the element midpoint altitude:
     weight -mu l g e_z; buoyancy rho A_out l g e_z; normal drag
     1/2 rho Cd d l |u_n| u_n (eqs. 3.39-3.40) with u = w - (v_{j-1} + v_j)/2 and
-    u_n = u - (u.e)e; tangential drag 1/2 rho Cd_t pi d l |u_t| u_t. Loads use the
-    unstretched length l_j. Writes the wind at each element midpoint into
-    ``wind_out`` and the normal added mass Ca rho A_out l_j into ``added_mass``.
+    u_n = u - (u.e)e; tangential drag 1/2 rho Cd_t pi d l |u_t| u_t; lift
+    1/2 rho C_L d l |u_n|^2 along e x u_n / |u_n|, normal to both the element and the
+    normal relative flow (the cross-flow principle: only u_n loads a cylinder; e x u_n =
+    e x u). Loads use the unstretched length l_j. Writes the wind at each element
+    midpoint into ``wind_out`` and the normal added mass Ca rho A_out l_j into
+    ``added_mass``.
     """
     mu, d, g = tether.mass_per_length, tether.outer_diameter, tether.gravity
     cdn, cdt = tether.drag_coefficient, tether.tangential_drag_coefficient
-    ca = tether.added_mass_coefficient
+    ca, cl = tether.added_mass_coefficient, tether.lift_coefficient
     l0 = tether.l0
     area = math.pi * d * d / 4.0
     n_el = l0.shape[0]
@@ -266,6 +269,11 @@ def distributed_loads(t, r, v, unit, tether, air, wind_out, added_mass, force):
         fx = qn * unx + qt * ut * ex
         fy = qn * uny + qt * ut * ey
         fz += qn * unz + qt * ut * ez
+        if cl != 0.0:  # lift 1/2 rho C_L d l |u_n| (e x u)
+            ql = 0.5 * rho * cl * d * lj * un
+            fx += ql * (ey * uz - ez * uy)
+            fy += ql * (ez * ux - ex * uz)
+            fz += ql * (ex * uy - ey * ux)
         force[j, 0] += 0.5 * fx
         force[j, 1] += 0.5 * fy
         force[j, 2] += 0.5 * fz
@@ -283,8 +291,10 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
     ``du`` = dF/du (u = w - (v_{j-1} + v_j)/2 the relative wind): kn N P + 2 kt |u_t| e e^T
     with N = |u_n| I + u_n u_n^T / |u_n|, P = I - e e^T; ``dr`` = dF/dr_{j+1} through the
     element direction (dF/de P / L; minus that for r_j); ``dz`` = dF/dz_m at the midpoint
-    altitude: density gradient (drag, buoyancy) and wind shear (du s). kn = 1/2 rho Cd d l,
-    kt = 1/2 rho Cd_t pi d l (eqs. 3.39-3.40).
+    altitude: density gradient (drag, lift, buoyancy) and wind shear (du s). kn = 1/2 rho Cd d l,
+    kt = 1/2 rho Cd_t pi d l (eqs. 3.39-3.40). The lift F_L = kl |u_n| (e x u),
+    kl = 1/2 rho C_L d l, adds dF_L/du = kl ((e x u) w^T + |u_n| [e]x) and
+    dF_L/de = -kl (u_t (e x u) w^T + |u_n| [u]x), w = u_n / |u_n| and [a]x b = a x b.
     """
     d, grav = tether.outer_diameter, tether.gravity
     cdn, cdt = tether.drag_coefficient, tether.tangential_drag_coefficient
@@ -296,7 +306,8 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
     drho = 0.0 if atm[0] == ATM_CONSTANT else air_density_gradient(zm, atm)
     kn = 0.5 * rho * cdn * d * lj
     kt = 0.5 * rho * cdt * math.pi * d * lj
-    if kn == 0.0 and kt == 0.0:
+    kl = 0.5 * rho * tether.lift_coefficient * d * lj
+    if kn == 0.0 and kt == 0.0 and kl == 0.0:
         for a in range(3):
             dz[a] = 0.0
             for b in range(3):
@@ -349,6 +360,34 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
     dr[2, 0] = -kn * (ne2 * u0 + ut * na02) + t2 * e2 * u0
     dr[2, 1] = -kn * (ne2 * u1 + ut * na12) + t2 * e2 * u1
     dr[2, 2] = -kn * (ne2 * u2 + ut * na22) + a1 + t2 * e2 * u2
+    fd0 = kn * un * n0 + kt * aut * ut * e0  # the load without weight and buoyancy
+    fd1 = kn * un * n1 + kt * aut * ut * e1
+    fd2 = kn * un * n2 + kt * aut * ut * e2
+    if kl != 0.0:  # lift kl |u_n| x, x = e x u
+        x0, x1, x2 = e1 * u2 - e2 * u1, e2 * u0 - e0 * u2, e0 * u1 - e1 * u0
+        ku = kl * un
+        fd0 += ku * x0
+        fd1 += ku * x1
+        fd2 += ku * x2
+        du[0, 0] += kl * x0 * w0
+        du[0, 1] += kl * x0 * w1 - ku * e2
+        du[0, 2] += kl * x0 * w2 + ku * e1
+        du[1, 0] += kl * x1 * w0 + ku * e2
+        du[1, 1] += kl * x1 * w1
+        du[1, 2] += kl * x1 * w2 - ku * e0
+        du[2, 0] += kl * x2 * w0 - ku * e1
+        du[2, 1] += kl * x2 * w1 + ku * e0
+        du[2, 2] += kl * x2 * w2
+        kx = -kl * ut
+        dr[0, 0] += kx * x0 * w0
+        dr[0, 1] += kx * x0 * w1 + ku * u2
+        dr[0, 2] += kx * x0 * w2 - ku * u1
+        dr[1, 0] += kx * x1 * w0 - ku * u2
+        dr[1, 1] += kx * x1 * w1
+        dr[1, 2] += kx * x1 * w2 + ku * u0
+        dr[2, 0] += kx * x2 * w0 + ku * u1
+        dr[2, 1] += kx * x2 * w1 - ku * u0
+        dr[2, 2] += kx * x2 * w2
     # times P / L: derivative with respect to r_{j+1} (minus for r_j)
     for a in range(3):
         ge = (dr[a, 0] * e0 + dr[a, 1] * e1 + dr[a, 2] * e2) * inv_l
@@ -357,9 +396,6 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
         dr[a, 2] = dr[a, 2] * inv_l - ge * e2
     # midpoint altitude: density gradient (drag and buoyancy) and wind shear
     ratio = drho / rho if rho > 0.0 else 0.0
-    fd0 = kn * un * n0 + kt * aut * ut * e0
-    fd1 = kn * un * n1 + kt * aut * ut * e1
-    fd2 = kn * un * n2 + kt * aut * ut * e2
     dz[0] = fd0 * ratio + du[0, 0] * s0 + du[0, 1] * s1 + du[0, 2] * s2
     dz[1] = fd1 * ratio + du[1, 0] * s0 + du[1, 1] * s1 + du[1, 2] * s2
     dz[2] = fd2 * ratio + du[2, 0] * s0 + du[2, 1] * s1 + du[2, 2] * s2

@@ -325,6 +325,7 @@ class Tether(Strict):
     drag_coefficient: Coefficient = 1.2  # normal
     tangential_drag_coefficient: Coefficient = 0.0
     added_mass_coefficient: Coefficient = 0.0  # normal-only, Morison
+    lift_coefficient: Number(-10.0, 10.0) = 0.0  # cross-flow lift C_L, along e x u_n (sign: side)
     buoyancy: Flag = True  # buoyancy of the outer volume in air
     slack: Flag = True  # no compressive axial force
     strength: Optional[Number(0.0, 1.0e12, above=True)] = None  # Pa, wall strength for safety factors
