@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.signal import find_peaks
 
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.parameters import sample_damping_coefficient
@@ -299,8 +300,6 @@ def _maxima(t: np.ndarray, x: np.ndarray, period: float, rate: float, step: floa
     offset plus the envelope there, a + E with E = exp(-rate tau*) sqrt(b^2 + c^2): for a
     record of that form the envelopes E fall exactly geometrically, whatever the offset.
     Returns (times, values, envelopes, fit residuals)."""
-    from scipy.signal import find_peaks
-
     half_width = max(int(round(WINDOW * period / step)), 2)
     omega = 2.0 * math.pi / period
     peaks, _ = find_peaks(x, distance=max(int(0.75 * period / step), 1))

@@ -75,7 +75,7 @@ def animation_path(path) -> Path:
 def animate_run(ds, path, max_frames: int = MAX_FRAMES, fps: int = FPS) -> Path:
     """Write the animation of results dataset ``ds`` to ``path`` (see :func:`animation_path`);
     returns it."""
-    import imageio.v3 as iio  # noqa: PLC0415
+    import imageio.v3 as iio  # noqa: PLC0415 (imageio: the optional plot extra)
 
     path = animation_path(path)
     suffix = path.suffix.lower()

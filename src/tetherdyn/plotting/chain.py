@@ -19,7 +19,7 @@ def plot_extensible_comparison(comparisons: Sequence, path) -> Path:
     static strain T_max / EA with the wall times [s] of the runs (right). Returns the
     PNG path."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 (lazy import)
-    from matplotlib.figure import Figure  # noqa: PLC0415
+    from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     fig = Figure(figsize=(14.0, 3.2 * len(comparisons)), layout="constrained")
     FigureCanvasAgg(fig)

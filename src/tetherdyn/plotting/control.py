@@ -19,18 +19,18 @@ PANELS = [
 
 
 def _pyplot():
-    import matplotlib  # noqa: PLC0415
+    import matplotlib  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     return plt
 
 
 def plot_frequency_responses(lm, design, outdir, omega: np.ndarray = OMEGA) -> list[Path]:
     """|G(j omega)| from the wind-band offsets to the critical outputs, open vs closed loop."""
-    from tetherdyn.control.margins import frequency_response  # noqa: PLC0415
-    from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415
+    from tetherdyn.control.margins import frequency_response  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
+    from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
 
     plt = _pyplot()
     outdir = Path(outdir)
@@ -61,7 +61,8 @@ def plot_poles(design, outdir, radius: float = 1.0) -> list[Path]:
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(7.0, 5.0))
-    for poles, marker, label in ((design.open_loop_poles, "x", "open loop"), (design.poles, "o", "closed loop")):
+    for poles, marker, label in ((design.open_loop_poles, "x", "open loop"),
+                                 (design.poles, "o", "closed loop")):
         near = poles[np.abs(poles) < radius]
         ax.plot(near.real, near.imag, marker, mfc="none", label=label)
     ax.axvline(0.0, color="k", lw=0.5)

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from tetherdyn.plotting.run import _KM_ABOVE, _KN_ABOVE, _figure, _save, _scale, readable
+from tetherdyn.solvers.modes import ROUNDOFF
 
 
 def plot_steady(report, outdir) -> list[Path]:
@@ -55,10 +56,9 @@ def plot_modes(modeset, outdir, count: int | None = None) -> Path:
     """modes_<condition>.png: the first ``count`` mode shapes against altitude, each the
     component of its kind (y for out-of-plane, along the tether for axial, x otherwise), real
     part, normalised to a largest component of 1 (a shape has no physical amplitude)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 (matplotlib: the optional plot extra)
+    from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
-    from tetherdyn.solvers.modes import ROUNDOFF  # noqa: PLC0415
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

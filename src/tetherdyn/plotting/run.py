@@ -10,6 +10,7 @@ Shapes are drawn at true scale (equal axes) beside their deflection in metres.
 """
 from __future__ import annotations
 
+import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -40,8 +41,7 @@ def plot_run(source, outdir, times: Sequence[float] | None = None,
     """
     movie = None
     if animate:
-        from tetherdyn.errors import ScenarioError
-        from tetherdyn.plotting.animation import animation_path
+        from tetherdyn.plotting.animation import animation_path  # noqa: PLC0415 (animation imports this module)
 
         try:  # a bad file name is an input error, found before drawing anything
             movie = animation_path(Path(outdir) / "animation.gif" if animate is True else animate)
@@ -60,11 +60,11 @@ def plot_run(source, outdir, times: Sequence[float] | None = None,
         _plot_max_stress(ds, outdir / "max_stress.png", name),
     ]
     if "thrust" in ds:
-        from tetherdyn.plotting.ship import plot_ship
+        from tetherdyn.plotting.ship import plot_ship  # noqa: PLC0415 (ship imports this module)
 
         files.append(plot_ship(ds, outdir / "ship.png", name))
     if movie is not None:
-        from tetherdyn.plotting.animation import animate_run
+        from tetherdyn.plotting.animation import animate_run  # noqa: PLC0415 (animation imports this module)
 
         files.append(animate_run(ds, movie))
     return files
@@ -129,7 +129,7 @@ def select_time_indices(time: np.ndarray, times: Sequence[float] | None = None) 
 def _plot_shape(ds: xr.Dataset, idx: np.ndarray, horizontal: str, path: Path, name: str) -> Path:
     """Tether shape in the ``horizontal``-z plane at true scale (equal axes), and the
     deflection along ``horizontal`` from t = 0 [m] against altitude, at samples ``idx``."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     pos = ds["position"].isel(time=idx)
     h, z = pos.sel(xyz=horizontal).values, pos.sel(xyz="z").values
@@ -208,8 +208,8 @@ def _figure(nrows: int, name: str, what: str, xlabel: str = "time [s]", height: 
             ncols: bool = False):
     """A Figure on an Agg canvas: ``nrows`` gridded axes sharing x (side by side sharing y
     when ``ncols``), titled "name: what"."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 (matplotlib: the optional plot extra)
+    from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     fig = Figure(figsize=(8.0, height), layout="constrained")
     FigureCanvasAgg(fig)
@@ -265,8 +265,6 @@ def readable(ax, floor_x: float | None = None, floor_y: float | None = None) -> 
 
 def gust_windows(ds: xr.Dataset) -> list[tuple[float, float]]:
     """(start, end) [s] of each gust of the run's scenario (from its stored TOML)."""
-    import tomllib
-
     try:
         gusts = tomllib.loads(ds.attrs.get("scenario_toml", "")).get("environment", {}).get("gusts", [])
     except tomllib.TOMLDecodeError:

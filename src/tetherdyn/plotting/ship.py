@@ -5,19 +5,17 @@ Same conventions as :mod:`tetherdyn.plotting.run` (Agg canvas, no offsets, gust 
 """
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from tetherdyn.plotting.run import _figure, _save, position_floor, readable, shade_gusts
+from tetherdyn.scenarios.schema import Ship
 
 
 def ship_limits(ds):
     """The run's :class:`~tetherdyn.scenarios.schema.Ship` (limits), from its stored TOML."""
-    import tomllib  # noqa: PLC0415
-
-    from tetherdyn.scenarios.schema import Ship  # noqa: PLC0415
-
     try:
         data = tomllib.loads(ds.attrs.get("scenario_toml", ""))
     except tomllib.TOMLDecodeError:

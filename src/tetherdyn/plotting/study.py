@@ -24,8 +24,8 @@ LOOP_STYLE = {"open": ("0.45", "-", 3.0, "open loop (trim thrust held)"),
 
 
 def _figure(nrows: int, ncols: int = 1, width: float = 10.0, height: float = 3.0):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 (matplotlib: the optional plot extra)
+    from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     fig = Figure(figsize=(width, height * nrows), layout="constrained")
     FigureCanvasAgg(fig)
@@ -46,7 +46,7 @@ def _style(loop: str):
 def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Path:
     """Steady stress components, and the Tsai-Hill strength ratio with the required ratio,
     against altitude."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
         fig = _figure(1, height=5.5)
@@ -85,7 +85,7 @@ def plot_sensitivity(rows_by_parameter: dict, path: Path, nominal: dict | None =
     """Change of the steady altitude, offset, top tension and max stress from the value at the
     nominal coefficient (``nominal``: {parameter: value}; default the sweep's middle), against
     each swept coefficient."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
         ncols = len(rows_by_parameter)
@@ -119,7 +119,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
     """Bode magnitude |G(j omega)| from each wind band to each critical parameter, open loop
     (solid) vs closed loop (dashed), one panel per parameter (``fr`` of
     :func:`tetherdyn.study.linear.linear_section`)."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     omega = np.asarray(fr["omega_rad_s"])
     period = 2 * np.pi / omega
@@ -147,7 +147,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
 def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | None = None) -> Path:
     """Altitude deviation, max longitudinal stress increase, ship displacement and ship thrust
     per axis (with the thrust limit), one line style per loop, gust window shaded."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     limits = limits or {}
     with mpl.rc_context({"font.size": FONT}):
@@ -196,7 +196,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
 def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
     """Tether shape snapshots: the x-z plane at true scale (equal axes, km), and the x and y
     deflections from t = 0 [m] against altitude (not exaggerated: in metres)."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     r = ds["position"].values
     t = ds["time"].values
@@ -232,7 +232,7 @@ def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
 def plot_reductions(rows: list[dict], thesis: dict, path: Path) -> Path:
     """Bar chart of the control reductions [%] of both critical parameters, per run, with the
     thesis's values (``thesis``: {plane: percent}) as lines."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
         fig = _figure(1, width=10.0, height=4.5)

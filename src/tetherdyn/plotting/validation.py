@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.run import _figure, _save
+from tetherdyn.plotting.run import _figure, _save, readable
 
 
 def _title(result) -> str:
@@ -138,8 +138,6 @@ def decay_envelope(t, decay) -> tuple[float, np.ndarray]:
 
 def _decay_panel(ax, label: str, t, x, decay, unit: str = "m") -> None:
     """The record, the crests used and the fitted exponential envelope (see decay_envelope)."""
-    from tetherdyn.plotting.run import readable  # noqa: PLC0415
-
     ax.plot(t, x, lw=0.8, label=label)
     ax.plot(decay.extremum_times, decay.extremum_values, "k.", ms=5, label="crests used")
     mid, amp = decay_envelope(t, decay)
@@ -153,8 +151,6 @@ def _decay_panel(ax, label: str, t, x, decay, unit: str = "m") -> None:
 def plot_responses(result, path: Path) -> Path:
     """Deviations from the steady state against time, linear and nonlinear, one panel per
     output, with their difference on a second axis."""
-    from tetherdyn.plotting.run import readable  # noqa: PLC0415
-
     d = result.data
     names = d["outputs"]
     units = d.get("units") or [output_unit(name) for name in names]

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from tetherdyn.io.results import read_dataset
+
 MAX_FRAMES = 240
 EXAGGERATIONS = (1, 10, 100, 1000)
 DEFAULT_EXAGGERATION = 10  # metres of motion on a 20 km tether are invisible at true scale
@@ -148,8 +150,6 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     """The view's HTML (controls, plot div, script) for a page that already loads plotly.js;
     ``source`` is a results Dataset or the path of a results file; ``title`` above the scene
     (default: the scenario's name)."""
-    from tetherdyn.io.results import read_dataset  # noqa: PLC0415
-
     ds = source if hasattr(source, "data_vars") else read_dataset(source)
     data = view_data(ds, max_frames, title)
     note = (f"Equal aspect (true scale) in {data['unit']}; the deflection from t = 0 is multiplied "
@@ -163,7 +163,7 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
 
 def plotly_script() -> str:
     """plotly.js inlined as one <script> element (works offline)."""
-    from plotly.offline import get_plotlyjs  # noqa: PLC0415
+    from plotly.offline import get_plotlyjs  # noqa: PLC0415 (plotly: the optional plot extra)
 
     return "<script>" + get_plotlyjs() + "</script>"
 

@@ -8,6 +8,7 @@ built-in scenarios does not pay for it.
 """
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 from tetherdyn.scenarios.loader import (
@@ -33,8 +34,6 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:  # PEP 562: schema names on demand
-    import importlib
-
     schema = importlib.import_module("tetherdyn.scenarios.schema")
     if name == "schema":
         return schema

@@ -23,7 +23,7 @@ def design_problem(path) -> str | None:
     """What makes ``path`` unusable as a design file (missing, not netCDF, not a design, a
     variable or attribute missing or of the wrong shape, a non-finite gain), or None.
     Names the file and the variable, never the file's contents."""
-    import xarray as xr  # noqa: PLC0415
+    import xarray as xr  # noqa: PLC0415 (only for a named gain file: listing scenarios stays fast)
 
     path = Path(path)
     if not path.is_file():

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import re
+import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING, Optional
 
@@ -151,8 +152,8 @@ def _initial_problem(scenario: "Scenario") -> Optional[str]:
 
 
 def _initial_file_problem(scenario: "Scenario", path: Path, key: str) -> Optional[str]:
-    import numpy as np  # noqa: PLC0415
-    import xarray as xr  # noqa: PLC0415
+    import numpy as np  # noqa: PLC0415 (only for a named gain file: listing scenarios stays fast)
+    import xarray as xr  # noqa: PLC0415 (only for a named gain file: listing scenarios stays fast)
 
     try:
         ds = xr.open_dataset(path, engine="netcdf4")
@@ -185,8 +186,6 @@ def _initial_file_problem(scenario: "Scenario", path: Path, key: str) -> Optiona
 
 def _same_tether(scenario: "Scenario", embedded, key: str, path: Path) -> Optional[str]:
     """The file's own scenario (if embedded) has this scenario's tether and ends."""
-    import tomllib  # noqa: PLC0415
-
     if not isinstance(embedded, str) or not embedded:
         return None
     try:
@@ -211,7 +210,7 @@ def _same_tether(scenario: "Scenario", embedded, key: str, path: Path) -> Option
 
 def _elements_whole(scenario: "Scenario", r, key: str, path: Path) -> Optional[str]:
     """No element of the start shape torn or collapsed (the simulator's limits)."""
-    import numpy as np  # noqa: PLC0415
+    import numpy as np  # noqa: PLC0415 (only for a named gain file: listing scenarios stays fast)
 
     ratio = np.linalg.norm(np.diff(r, axis=0), axis=1) / (scenario.tether.length / scenario.tether.elements)
     bad = np.flatnonzero((ratio > 1.0 + MAX_STRAIN) | (ratio < MIN_LENGTH_FRACTION))

@@ -17,6 +17,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+import xarray as xr
+
+from tetherdyn.io.results import XYZ, write_dataset
+from tetherdyn.model.extensible import build_model
+from tetherdyn.solvers.linearize import linearize
+from tetherdyn.solvers.steady import as_scenario
 
 LABELS = ("in-plane", "out-of-plane", "axial")
 CONDITIONS = {"design": "design wind", "still": "still air"}
@@ -59,10 +68,6 @@ class ModeSet:
 
     def to_dataset(self):
         """xarray Dataset (mode, node, xyz); complex shapes as real and imaginary parts."""
-        import xarray as xr  # noqa: PLC0415
-
-        from tetherdyn.io.results import XYZ  # noqa: PLC0415
-
         k = len(self.labels)
         data = {
             "eigenvalue_real": (("mode",), self.eigenvalues.real, {"units": "1/s"}),
@@ -81,8 +86,6 @@ class ModeSet:
             "condition": self.condition, "warnings": "\n".join(self.warnings)})
 
     def save(self, path) -> Path:
-        from tetherdyn.io.results import write_dataset  # noqa: PLC0415
-
         return write_dataset(self.to_dataset(), path)
 
 
@@ -91,8 +94,6 @@ def _eigen(A: np.ndarray, count: int):
     n = A.shape[0]
     if n <= DENSE_LIMIT:
         return np.linalg.eig(A)
-    import scipy.sparse as sp  # noqa: PLC0415
-    import scipy.sparse.linalg as spla  # noqa: PLC0415
 
     k = min(2 * count + 4, n - 2)
     return spla.eigs(sp.csc_matrix(A), k=k, sigma=-1e-9)
@@ -128,8 +129,6 @@ def _separate_degenerate(values, vectors, order, y_weight, weight):
     """Within groups of equal eigenvalues (still air: x and y swing alike), rotate the
     eigenvectors to those of extreme out-of-plane share (generalised eigenproblem of the
     mass-weighted y part against the whole), so each mode is in-plane or out-of-plane."""
-    import scipy.linalg as sla  # noqa: PLC0415
-
     vectors = vectors.copy()
     done = set()
     for a in order:
@@ -200,10 +199,6 @@ def modes(source, count: int = 10, *, wind: str = "design", method: str = "auto"
 
     ``method`` is the linearisation route (:func:`tetherdyn.solvers.linearize.linearize`).
     """
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
-    from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
-    from tetherdyn.solvers.steady import as_scenario  # noqa: PLC0415
-
     if wind not in CONDITIONS:
         raise ValueError(f"wind = {wind!r}: allowed are {', '.join(CONDITIONS)}")
     if count < 1:

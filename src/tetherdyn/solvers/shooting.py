@@ -27,7 +27,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import integrate, optimize
 
+from tetherdyn.model.environment import atmosphere_of, wind_field_of
+from tetherdyn.model.extensible import build_model
+from tetherdyn.model.parameters import balloon_properties, tether_properties
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+from tetherdyn.solvers.steady import solve_steady
 
 SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
 
@@ -63,9 +67,6 @@ class ContinuousCable:
 def _cable_terms(scenario: Scenario, wind=None):
     """(tether properties, atmosphere, steady wind, balloon properties, g) of a scenario;
     ``wind`` (a WindField) replaces the scenario's."""
-    from tetherdyn.model.environment import atmosphere_of, wind_field_of  # noqa: PLC0415
-    from tetherdyn.model.parameters import balloon_properties, tether_properties  # noqa: PLC0415
-
     env = scenario.environment
     atm = atmosphere_of(env)
     wind = (wind or wind_field_of(env, scenario.source_dir)).without_gusts()
@@ -227,9 +228,6 @@ def convergence_study(scenario: Scenario, elements=(4, 8, 16, 32, 64)) -> Conver
     midpoint (unstretched arc). Raises RuntimeError when the cable or a discrete
     solve fails.
     """
-    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
-    from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
-
     cable = solve_cable(scenario)
     if not cable.converged:
         raise RuntimeError(f"continuous cable: {cable.message}")

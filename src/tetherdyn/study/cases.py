@@ -20,6 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from tetherdyn.scenarios.loader import list_builtin, load_scenario, scenario_to_toml
+
 GUST_START = 60.0  # s of steady state shown before every disturbance
 AFTER_GUST = 900.0  # s simulated after the gust ends (a few of the longest lateral periods)
 STEP_RISE = 60.0  # s, rise time of the whole-profile step
@@ -111,8 +113,6 @@ def study_runs(quick: bool, loops: list[str]) -> list[Run]:
 def base_scenario_name() -> tuple[str, dict]:
     """The ship-based VHATB scenario: built-in ``vhatb-ship`` if present, else ``vhatb`` with
     ``base.kind = "ship"`` (default ship) and the overrides that make it so."""
-    from tetherdyn.scenarios.loader import list_builtin
-
     if "vhatb-ship" in dict(list_builtin()):
         return "vhatb-ship", {}
     return "vhatb", {"base.kind": "ship"}
@@ -120,8 +120,6 @@ def base_scenario_name() -> tuple[str, dict]:
 
 def case_scenario_text(case: Case) -> str:
     """TOML text of the built-in scenario of ``case`` (with a header documenting the gust)."""
-    from tetherdyn.scenarios.loader import load_scenario, scenario_to_toml
-
     base, overrides = base_scenario_name()
     sim = GUST_START + case.duration + AFTER_GUST
     sc = load_scenario(base, {**overrides, "name": case.name,

@@ -10,8 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
+from tetherdyn.io.results import read_dataset
+from tetherdyn.plotting import study as P
+from tetherdyn.plotting import view3d as view
+from tetherdyn.scenarios.schema import WallAllowables
 from tetherdyn.study import metrics as M
 from tetherdyn.study.report import write_report
+from tetherdyn.study.strength import governing
 
 MPA = 1e-6
 MN = 1e-6
@@ -53,7 +58,8 @@ def scenario_facts(sc, wind_field=None) -> dict:
 
 def system_sentence(f: dict) -> str:
     """One sentence naming the system from its facts."""
-    parts = [f"a {f['balloon_diameter_m']:.0f} m {f['balloon_gas']} sphere" if "balloon_diameter_m" in f else "",
+    parts = [f"a {f['balloon_diameter_m']:.0f} m {f['balloon_gas']} sphere"
+             if "balloon_diameter_m" in f else "",
              f"a {1e3 * f['outer_diameter_m']:.0f}/{1e3 * f['inner_diameter_m']:.0f} mm pipe-tether "
              f"{f['tether_length_m']:.0f} m long (unstretched) filled with fluid of "
              f"{f['fluid_density_kg_m3']:.0f} kg/m3"]
@@ -98,9 +104,6 @@ def _completed(rows):
 
 def strength_check(study: dict) -> dict:
     """Steady and worst-gust Tsai-Hill strength ratios (:mod:`.strength`), open and closed loop."""
-    from tetherdyn.scenarios.schema import WallAllowables
-    from tetherdyn.study.strength import governing
-
     s = study["steady"]
     allow = WallAllowables(**s["allowables"])
     prof = s["profile"]
@@ -259,9 +262,6 @@ def _mode_blocks(m: dict) -> list:
 
 # --------------------------------------------------------------------------- figures
 def _figures(study: dict, outdir: Path) -> dict:
-    from tetherdyn.io.results import read_dataset
-    from tetherdyn.plotting import study as P
-
     figdir = outdir / "figures"
     s = study["steady"]
     st = strength_check(study)
@@ -277,7 +277,8 @@ def _figures(study: dict, outdir: Path) -> dict:
     by_case: dict = {}
     for r in study["runs"]:
         if r.get("file") and Path(r["file"]).exists() and r["loop"] in ("open", "closed"):
-            by_case.setdefault(r["case"], {}).setdefault((r["gust_duration_s"], r["title"]), {})[r["loop"]] = r["file"]
+            runs = by_case.setdefault(r["case"], {}).setdefault((r["gust_duration_s"], r["title"]), {})
+            runs[r["loop"]] = r["file"]
     views = {}
     for case, items in by_case.items():
         T, title = min(items)  # the shortest gust: the one nearest the system's periods
@@ -323,13 +324,15 @@ def _steady_blocks(study: dict, figs: dict) -> list:
              ["blow-down angle at the balloon [deg]", s["blowdown_angle_top_deg"]],
              ["blow-down angle at the base [deg]", s["blowdown_angle_base_deg"]],
              ["top / base tension [MN]", f"{s['top_tension_N'] * MN:.3g} / {s['base_tension_N'] * MN:.3g}"],
-             ["max axial / bending stress [MPa]", f"{s['max_axial_stress_Pa'] * MPA:.4g} / {s['max_bending_stress_Pa'] * MPA:.3g}"],
+             ["max axial / bending stress [MPa]", f"{s['max_axial_stress_Pa'] * MPA:.4g} / "
+               f"{s['max_bending_stress_Pa'] * MPA:.3g}"],
              ["max longitudinal stress (axial + bending) [MPa]", s["max_longitudinal_stress_Pa"] * MPA],
              ["max hoop stress (Lame, bore, base) [MPa]", s["max_hoop_stress_Pa"] * MPA],
              ["minimum strength ratio (Tsai-Hill) [-]", s["min_strength_ratio"]],
              ["required strength ratio (creep rupture) [-]", st["required"]],
              ["lift margin: net lift / tether weight [-]", s["lift_margin"]],
-             ["tether force on the ship (x, y, z) [MN]", ", ".join(f"{v * MN:.3g}" for v in s["base_force_N"])],
+             ["tether force on the ship (x, y, z) [MN]",
+              ", ".join(f"{v * MN:.3g}" for v in s["base_force_N"])],
              ["base force elevation above horizontal [deg]", s["base_force_elevation_deg"]],
              ["ship trim thrust x [MN]", s["trim_thrust_N"][0] * MN]]),
          ("h", 3, "Strength of the composite wall"),
@@ -383,17 +386,20 @@ def _comparison_blocks(study: dict) -> list:
         best = {}
         for r in study["cost_study"]:
             if math.isfinite(r["altitude_reduction_pct"]):
-                if r["case"] not in best or r["altitude_reduction_pct"] > best[r["case"]]["altitude_reduction_pct"]:
+                if (r["case"] not in best
+                        or r["altitude_reduction_pct"] > best[r["case"]]["altitude_reduction_pct"]):
                     best[r["case"]] = r
         for r in best.values():
             b.append(("p", f"Best weighting of the cost study on {r['case']}: {r['weighting']}, "
                            f"altitude {r['altitude_reduction_pct']:.0f} %, stress "
                            f"{r['stress_reduction_pct']:.0f} %, for {r['ship_displacement_m']:.0f} m "
                            f"of ship motion and {r['thrust_change_N'] * MN:.2g} MN of thrust change."))
-        sat = [r for r in effort_rows(study) if r["loop"] == "closed" and r.get("ship_saturated_fraction", 0) > 0]
+        sat = [r for r in effort_rows(study)
+               if r["loop"] == "closed" and r.get("ship_saturated_fraction", 0) > 0]
         b.append(("p", f"Why ours can be lower: the nominal weights ({weights_sentence(f)}) are "
                        "loose against gust responses of a few to tens of metres; the ship is a "
-                       f"force-driven mass of {(f.get('ship_mass_kg', 0) + f.get('ship_added_mass_kg', 0)) / 1e3:,.0f} t "
+                       "force-driven mass of "
+                       f"{(f.get('ship_mass_kg', 0) + f.get('ship_added_mass_kg', 0)) / 1e3:,.0f} t "
                        f"(with added mass) whose {f.get('ship_max_thrust_N', math.nan) * MN:.3g} MN "
                        f"thrust limit is reached in {len(sat)} of the closed-loop runs, while a "
                        "displacement-commanded base would act faster; and the stress reductions are "
@@ -404,8 +410,6 @@ def _comparison_blocks(study: dict) -> list:
 def build_report(study: dict, outdir: Path) -> dict:
     """Draw the figures and the 3-D views, write report.md and report.html; returns
     {figure name: path}."""
-    from tetherdyn.plotting import view3d as view
-
     figs = _figures(study, outdir)
     s = study["steady"]
     f = s["facts"]
@@ -415,7 +419,8 @@ def build_report(study: dict, outdir: Path) -> dict:
                      f"built-in `{s['scenario']}` with "
                      f"{', '.join(f'{k} = {v}' for k, v in s['overrides'].items()) or 'no overrides'}. "
                      "The ship holds the steady state with its trim thrust; open loop: that thrust "
-                     f"held constant; closed loop: LQR feedback with the nominal weights ({weights_sentence(f)}), "
+                     "held constant; closed loop: LQR feedback with the nominal weights "
+                     f"({weights_sentence(f)}), "
                      f"updated every {f.get('control_interval_s', math.nan):g} s. Every run is a netCDF "
                      "file in `runs/`; each disturbance case is a built-in scenario (`tetherdyn "
                      "scenarios`, names `vhatb-...`).")]
@@ -424,10 +429,12 @@ def build_report(study: dict, outdir: Path) -> dict:
     b.append(("h", 2, "Frequency responses"))
     if "bode" in figs:
         b += [("p", "Bode magnitude of the linear model from a wind offset [m/s] in one altitude band "
-                    f"({band_sentence(s['frequency_response'].get('bands', {}))}) to the critical parameters, with the "
+                    f"({band_sentence(s['frequency_response'].get('bands', {}))}) to the critical "
+                    "parameters, with the "
                     "trim thrust held (open) and with the nominal LQR (closed). Peaks mark the "
                     "frequencies a gust must avoid; the gust set's durations T excite up to about 1/T."),
-              ("img", figs["bode"], "Disturbance-to-critical-parameter frequency responses, open vs closed loop.")]
+              ("img", figs["bode"],
+               "Disturbance-to-critical-parameter frequency responses, open vs closed loop.")]
     else:
         b.append(("p", f"Not available: {s.get('frequency_response', {}).get('status')}."))
     b += [("h", 2, "Disturbance cases: critical parameters"),
@@ -472,7 +479,8 @@ def build_report(study: dict, outdir: Path) -> dict:
                             "thrust change [MN]", "max Re(pole) [1/s]", "margins"],
                   [[r["case"], r["weighting"], r["altitude_reduction_pct"], r["stress_reduction_pct"],
                     r["ship_displacement_m"], r["ship_speed_m_s"], r["ship_acceleration_m_s2"],
-                    r["thrust_change_N"] * MN, r["max_real_pole"], r["margins"]] for r in study["cost_study"]]))
+                    r["thrust_change_N"] * MN, r["max_real_pole"], r["margins"]]
+                   for r in study["cost_study"]]))
     else:
         b.append(("p", f"Not available: {study['control_status']}."))
     b += _comparison_blocks(study)

@@ -6,6 +6,8 @@ when a module is missing it raises :class:`ControlUnavailable` whose message
 """
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 
 # LQR weightings of the cost-function study: changes to the scenario's [control.weights]
@@ -40,8 +42,6 @@ def _import_control():
 
 
 def _module(name: str):
-    import importlib  # noqa: PLC0415
-
     try:
         return importlib.import_module(name)
     except ImportError as exc:

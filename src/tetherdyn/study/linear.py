@@ -12,6 +12,9 @@ import dataclasses
 
 import numpy as np
 
+from tetherdyn.solvers.linearize import linearize
+from tetherdyn.solvers.modes import mode_tables, modes_of
+
 MODE_COUNT = 48  # lowest modes computed: enough to reach the first axial (bounce) mode
 MODES_PER_KIND = 6
 OMEGA = np.logspace(-4.0, 0.7, 300)  # rad/s, past the first axial mode (~0.3 rad/s)
@@ -25,15 +28,11 @@ CHANNELS = [("balloon_altitude", "m", 1.0, ("wind_x_full", "wind_x_jet", "wind_x
 def linear_section(trim) -> dict:
     """{"modes": ..., "frequency_response": ...} about ``trim`` (:class:`.steady_profile.Trim`);
     each part says "not available: ..." instead when it cannot be computed."""
-    from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
-
     lm = linearize(trim.model, steady=trim.steady)
     return {"modes": _modes(lm, trim.model), "frequency_response": _responses(lm, trim)}
 
 
 def _modes(lm, model) -> dict:
-    from tetherdyn.solvers.modes import mode_tables, modes_of  # noqa: PLC0415
-
     ms = modes_of(lm, model, MODE_COUNT, "design wind")
     tables = mode_tables(ms, MODES_PER_KIND)
     return {"status": "ok", **dataclasses.asdict(tables), "warnings": list(ms.warnings)}
@@ -41,9 +40,9 @@ def _modes(lm, model) -> dict:
 
 def _responses(lm, trim) -> dict:
     try:
-        from tetherdyn.control.lqr import design_lqr  # noqa: PLC0415
-        from tetherdyn.control.margins import frequency_response  # noqa: PLC0415
-        from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415
+        from tetherdyn.control.lqr import design_lqr  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
+        from tetherdyn.control.margins import frequency_response  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
+        from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
     except ImportError as exc:
         return {"status": f"not available: {exc.name} missing"}
     sc = trim.model.scenario

@@ -16,6 +16,9 @@ import json
 import sys
 from pathlib import Path
 
+import tetherdyn
+from tetherdyn.io.results import write_json_atomic
+
 MANIFEST = "manifest.json"
 REPORT_FILES = ("study.json", "report.md", "report.html")
 
@@ -24,8 +27,6 @@ def configuration_hash(runs: list) -> str:
     """SHA-256 of what decides the runs' results: every run's definition and the package
     itself (its code, built-in scenarios and wind tables, so an edit of either, or another
     version, makes a new configuration)."""
-    import tetherdyn  # noqa: PLC0415
-
     package = Path(tetherdyn.__file__).parent
     digest = hashlib.sha256()
     for path in sorted(p for ext in ("py", "toml", "csv") for p in package.rglob(f"*.{ext}")):
@@ -74,8 +75,6 @@ class Manifest:
             return {}
 
     def _write(self) -> None:
-        from tetherdyn.io.results import write_json_atomic  # noqa: PLC0415
-
         write_json_atomic({"configuration": self.configuration, "runs": self.records}, self.path)
 
     def _intact(self, record: dict) -> bool:

@@ -16,6 +16,8 @@ import os
 import re
 from pathlib import Path
 
+from tetherdyn.plotting.view3d import plotly_script, view_fragment
+
 CSS = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;line-height:1.45;"
        "color:#222;font-size:16px}"
        "table{border-collapse:collapse;margin:1em 0;font-size:90%}"
@@ -78,8 +80,6 @@ def to_markdown(blocks: list, folder: Path) -> str:
 
 def _inline(text: str) -> str:
     """Escape, then render **bold** and `code` of the markdown subset used in the blocks."""
-    import re
-
     t = html.escape(text)
     t = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", t)
     return re.sub(r"`(.+?)`", r"<code>\1</code>", t)
@@ -88,8 +88,6 @@ def _inline(text: str) -> str:
 def to_html(blocks: list, title: str) -> str:
     head = ""
     if any(b[0] == "view" for b in blocks):
-        from tetherdyn.plotting.view3d import plotly_script
-
         head = plotly_script()
     out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
            f"<style>{CSS}</style>{head}</head><body><h1>{html.escape(title)}</h1>"]
@@ -114,8 +112,6 @@ def to_html(blocks: list, title: str) -> str:
             out.append(f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(b[2])}'>"
                        f"<figcaption>{_inline(b[2])} (click for full size)</figcaption></figure>")
         elif b[0] == "view":
-            from tetherdyn.plotting.view3d import view_fragment
-
             out.append(f"<figure>{view_fragment(b[1], anchor(b[3])[:40], Path(b[1]).stem)}"
                        f"<figcaption>{_inline(b[3])}</figcaption></figure>")
     out.append(ZOOM_JS + "</body></html>")

@@ -20,21 +20,21 @@ import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from tetherdyn.study.cases import Run
+from tqdm import tqdm
+
+from tetherdyn.errors import IntegrationError
+from tetherdyn.io.results import write_dataset
+from tetherdyn.scenarios.loader import list_builtin, load_scenario
+from tetherdyn.solvers.simulate import simulate
+from tetherdyn.study import control
+from tetherdyn.study.cases import Run, base_scenario_name
 from tetherdyn.study.manifest import Manifest
+from tetherdyn.study.metrics import critical_parameters
+from tetherdyn.study.steady_profile import trim
 
 
 def execute(run: Run, outdir: str) -> dict:
     """Simulate one run; write ``outdir/<key>.nc``; return its record (metrics or failure)."""
-    from tetherdyn.errors import IntegrationError
-    from tetherdyn.io.results import write_dataset
-    from tetherdyn.scenarios.loader import list_builtin, load_scenario
-    from tetherdyn.solvers.simulate import simulate
-    from tetherdyn.study import control
-    from tetherdyn.study.cases import base_scenario_name
-    from tetherdyn.study.metrics import critical_parameters
-    from tetherdyn.study.steady_profile import trim
-
     started = time.perf_counter()
     record = {"key": run.key, "case": run.case.name, "title": run.case.title,
               "plane": run.case.plane, "shape": run.case.shape, "gust_duration_s": run.gust_duration,
@@ -139,8 +139,6 @@ def run_all(runs: list[Run], outdir: Path, workers: int, progress: bool = True,
     todo = [r for r in runs if r.key not in records]
     bar = None
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(total=len(runs), initial=len(records), desc="study runs", unit="run",
                    file=sys.stderr, dynamic_ncols=True)
 

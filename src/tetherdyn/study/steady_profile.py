@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tetherdyn.errors import IntegrationError
 from tetherdyn.model.extensible import TetherModel, build_model
 from tetherdyn.physics.stresses import bore_pressure, hoop_stress
 from tetherdyn.scenarios.loader import load_scenario
@@ -39,8 +40,6 @@ def trim(scenario: Scenario) -> Trim:
     model = build_model(scenario)
     st = solve_steady(model)
     if not st.converged:
-        from tetherdyn.errors import IntegrationError
-
         raise IntegrationError(f"no steady state for {scenario.name}: {st.message}", time=0.0,
                                quantity="steady state")
     model.thrust[:] = st.thrust

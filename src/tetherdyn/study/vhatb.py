@@ -11,9 +11,16 @@ import math
 import time
 from pathlib import Path
 
+from tetherdyn.io.results import write_json_atomic
+from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.study import cases as C
 from tetherdyn.study import control
+from tetherdyn.study.content import build_report, scenario_facts
+from tetherdyn.study.linear import linear_section
+from tetherdyn.study.manifest import Manifest, configuration_hash
 from tetherdyn.study.metrics import CRITICAL, reduction
+from tetherdyn.study.runner import run_all
+from tetherdyn.study.steady_profile import sensitivity, summary, trim
 
 THESIS_REDUCTION = {"in-plane": 65.0, "out-of-plane": 90.0}  # %, the thesis's practical controllers
 # drag-coefficient sweeps, each through the nominal value (0.2 and 1.2) and on both sides of it
@@ -23,10 +30,6 @@ COST_STUDY_CASES = ("vhatb-in-plane-jet", "vhatb-out-of-plane-jet")
 
 
 def _steady_section(quick: bool) -> dict:
-    from tetherdyn.scenarios.loader import load_scenario
-    from tetherdyn.study.content import scenario_facts
-    from tetherdyn.study.steady_profile import sensitivity, summary, trim
-
     base, extra = C.base_scenario_name()
     over = {**extra, "tether.elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
             "environment.gusts": []}
@@ -50,8 +53,6 @@ def _steady_section(quick: bool) -> dict:
 
 def _linear(tr) -> dict:
     """Modes and frequency responses (:mod:`.linear`), or why they are not available."""
-    from tetherdyn.study.linear import linear_section
-
     try:
         return linear_section(tr)
     except Exception as exc:  # noqa: BLE001 - an API mismatch must not stop the study
@@ -69,8 +70,6 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
 
     Runs finished by an earlier, interrupted call with the same configuration are reused
     (:mod:`.manifest`); a folder of another configuration is emptied first."""
-    from tetherdyn.io.results import write_json_atomic
-
     started = time.perf_counter()
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -86,8 +85,6 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
         runs = [dataclasses.replace(r, margins=True) if r.loop != "open" and r.case.name ==
                 COST_STUDY_CASES[0] and r.gust_duration == _mid(quick, r.case) else r for r in runs]
         runs.sort(key=lambda r: not r.margins)
-    from tetherdyn.study.manifest import Manifest, configuration_hash
-    from tetherdyn.study.runner import run_all
 
     manifest = Manifest(outdir, configuration_hash(runs))
     records = run_all(runs, outdir / "runs", workers, progress, manifest)
@@ -95,7 +92,6 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,
              "cases": case_table(records), "cost_study": cost_table(records)}
-    from tetherdyn.study.content import build_report
 
     study["figures"] = build_report(study, outdir)
     study["wall_time_s"] = time.perf_counter() - started

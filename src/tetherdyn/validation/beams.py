@@ -131,7 +131,8 @@ def tensioned() -> CaseResult:
             estimate = abs(rule_error(ELEMENTS)) * share[k] + x**2 * (share[k] / 12 + (1 - share[k]) / 24)
             checks.append(Check(f"T L^2/EI = {parameter:g}: f{k + 1}", float(theory[k] / (2 * math.pi)),
                                 float(omega[k] / (2 * math.pi)), SAFETY * estimate + EIGEN_FLOOR, "Hz",
-                                True, f"{SAFETY:g} x (k_b rule x b + (n pi/N)^2 (b/12 + (1-b)/24)), N = {ELEMENTS}"))
+                                True, f"{SAFETY:g} x (k_b rule x b + (n pi/N)^2 (b/12 + (1-b)/24)), "
+                                f"N = {ELEMENTS}"))
         model_f.append(omega)
         theory_f.append(theory)
     c = _rod_constants()

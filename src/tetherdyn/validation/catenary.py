@@ -30,6 +30,7 @@ SUPPORT = (80.0, 30.0)  # m, (X, Z) of the top support above and beside the base
 ELEMENTS = 20
 WIND = 5.0  # m/s, uniform, along x
 BALLOON_DRAG = 0.5
+RICHARDSON = "{:g} x Richardson estimate of the O(1/N^2) error (N = {} vs {})"
 STEADY_FLOOR = 1e-8  # relative: the steady solver stops at 1e-10 of the weight or lift
 
 
@@ -123,11 +124,11 @@ def _checks(theory: dict, coarse: dict, fine: dict, elements: int) -> list[Check
             continue
         estimate = abs(float(richardson_error(coarse[key], fine[key], 2)))
         rows.append(Check(label, theory[key], coarse[key], SAFETY * estimate + STEADY_FLOOR, unit, True,
-                          f"{SAFETY:g} x Richardson estimate of the O(1/N^2) error (N = {elements} vs {2 * elements})"))
+                          RICHARDSON.format(SAFETY, elements, 2 * elements)))
     estimate = float(np.max(np.linalg.norm(coarse["nodes"] - fine["nodes"][::2], axis=1))) / 0.75
     rows.append(Check("node positions: max |r - r_Irvine|", 0.0, coarse["deviation"],
                       SAFETY * estimate + STEADY_FLOOR * LENGTH, "m", False,
-                      f"{SAFETY:g} x Richardson estimate of the O(1/N^2) error (N = {elements} vs {2 * elements})"))
+                      RICHARDSON.format(SAFETY, elements, 2 * elements)))
     return rows
 
 

@@ -56,7 +56,8 @@ def analytic() -> CaseResult:
         decay = analyse_decay(t, x)
         tol = (STANDARD_ERRORS * decay.damping_ratio_error) / zeta + METHOD_BIAS
         checks.append(Check(f"zeta = {zeta:g}, noise {noise:.0%}", zeta, decay.damping_ratio, tol, "", True,
-                            f"{STANDARD_ERRORS:g} standard errors of the decrement fit + method bias {METHOD_BIAS:g}"))
+                            f"{STANDARD_ERRORS:g} standard errors of the decrement fit + method bias "
+                            f"{METHOD_BIAS:g}"))
         records.append((f"zeta = {zeta:g}, noise {noise:.0%}", t, x, decay))
     return CaseResult("", "", checks, data={"records": records[:3]})
 

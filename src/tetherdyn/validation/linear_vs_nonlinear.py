@@ -21,8 +21,12 @@ tension difference (the fluid-inertia force follows dw/dt).
 from __future__ import annotations
 
 import numpy as np
+from scipy import signal
 
+from tetherdyn.solvers.linearize import linearize
+from tetherdyn.solvers.simulate import simulate
 from tetherdyn.validation import CaseResult, Check, register
+from tetherdyn.validation.common import scenario
 
 WIND = 5.0  # m/s
 RELATIVE_AMPLITUDE = 0.002  # gust amplitude / wind speed
@@ -33,8 +37,6 @@ OUTPUTS = ("balloon_x", "balloon_altitude", "top_tension")
 
 def gust_scenario():
     """(scenario, gust amplitude [m/s]) of the case."""
-    from tetherdyn.validation.common import scenario
-
     amplitude = RELATIVE_AMPLITUDE * WIND
     gust = {"shape": "one-minus-cosine", "axis": "x", "amplitude": amplitude, "start": START,
             "duration": DURATION}
@@ -52,11 +54,6 @@ def gust_scenario():
 
 def responses():
     """(time, nonlinear deviations, linear deviations) of OUTPUTS, each (nt, 3)."""
-    from scipy import signal
-
-    from tetherdyn.solvers.linearize import linearize
-    from tetherdyn.solvers.simulate import simulate
-
     sc, amplitude = gust_scenario()
     run = simulate(sc)
     ds = run.dataset

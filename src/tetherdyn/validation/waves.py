@@ -104,7 +104,8 @@ def _dispersion(h: float) -> float:
 
 def _wave_checks(kind: str, theory_speed: float, run: dict) -> list[Check]:
     tol = SAFETY * _dispersion(run["h"])
-    basis = f"{SAFETY:g} x lumped-line dispersion h^2/(8 sigma^2), h = {run['h']:.3g} m, sigma = {PULSE_WIDTH:g} m"
+    basis = (f"{SAFETY:g} x lumped-line dispersion h^2/(8 sigma^2), h = {run['h']:.3g} m, "
+             f"sigma = {PULSE_WIDTH:g} m")
     far = float(run["position"][-1])
     return [Check(f"{kind} wave speed", theory_speed, run["speed"], tol, "m/s", True, basis),
             Check(f"{kind} arrival time at {far:.1f} m", (far - PULSE_START) / theory_speed,
