@@ -10,21 +10,23 @@ Public functions:
   with the package.
 
 Every failure is a :class:`~tetherdyn.errors.ScenarioError` whose ``problems`` name the dotted
-key, the offending value and what is allowed. The pydantic schema is imported only when a
+key, the offending value and what is allowed (their text: :mod:`tetherdyn.scenarios.messages`).
+The pydantic schema is imported only when a
 scenario is validated, so listing the built-ins stays fast.
 """
 from __future__ import annotations
 
 import copy
-import enum
 import re
 import tomllib
-import typing
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Optional, Union
 
+import tomli_w
+
 from tetherdyn.errors import ScenarioError
+from tetherdyn.scenarios.messages import describe_error, join_key, toml_value
 from tetherdyn.scenarios.named_files import check_named_files
 
 if TYPE_CHECKING:
@@ -146,7 +148,7 @@ def loads_scenario(
 ) -> "Scenario":
     """Like :func:`load_scenario` but from TOML ``text``; ``source_dir`` resolves relative file
     names in it, ``label`` names it in error messages."""
-    from tetherdyn.scenarios.schema import Scenario
+    from tetherdyn.scenarios.schema import Scenario  # noqa: PLC0415 (pydantic on first validation: listing scenarios stays fast)
 
     if not isinstance(text, str):
         raise TypeError(f"loads_scenario: text must be a str of TOML, not {type(text).__name__}")
@@ -170,7 +172,7 @@ def loads_scenario(
     scenario._source_dir = Path(source_dir) if source_dir is not None else None
     check_named_files(scenario)
     if overrides:
-        applied = ", ".join(f"{k} = {_fmt(v)}" for k, v in overrides.items())
+        applied = ", ".join(f"{k} = {toml_value(v)}" for k, v in overrides.items())
         scenario._toml_text = (
             f"# {label} with overrides: {applied}\n" + scenario_to_toml(scenario)
         )
@@ -198,12 +200,12 @@ def _check_depth(value: Any, what: str) -> None:
 def validate_table(model: Any, data: Any, label: str, what: str) -> Any:
     """``model.model_validate(data)``, or a ScenarioError headed ``label: N problems in what``
     with one line per problem (key = value: what is allowed)."""
-    from pydantic import ValidationError
+    from pydantic import ValidationError  # noqa: PLC0415 (pydantic on first validation: listing scenarios stays fast)
 
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        problems = [_describe(err, model) for err in exc.errors()]
+        problems = [describe_error(err, model) for err in exc.errors()]
         n = len(problems)
         raise ScenarioError(f"{label}: {n} problem{'s' if n != 1 else ''} in {what}", problems) from None
     except RecursionError:
@@ -286,22 +288,22 @@ def _set_dotted(data: dict, key: str, value: Any) -> None:
         last = i == len(parts) - 1
         if isinstance(part, int):
             if not isinstance(node, list):
-                raise _OverrideProblem(f"{key} = {_fmt(value)}: {done} is not an array")
+                raise _OverrideProblem(f"{key} = {toml_value(value)}: {done} is not an array")
             if not 0 <= part < len(node):
                 raise _OverrideProblem(
-                    f"{key} = {_fmt(value)}: index {part} is out of range "
+                    f"{key} = {toml_value(value)}: index {part} is out of range "
                     f"({done} has {len(node)} entr{'y' if len(node) == 1 else 'ies'})"
                 )
         else:
             if not isinstance(node, dict):
-                raise _OverrideProblem(f"{key} = {_fmt(value)}: {done} is not a table")
+                raise _OverrideProblem(f"{key} = {toml_value(value)}: {done} is not a table")
         if last:
             node[part] = value
             return
         if isinstance(part, str) and part not in node:
             node[part] = {}  # unknown tables are then reported by validation
         node = node[part]
-        done = _join(done, part)
+        done = join_key(done, part)
 
 
 def parse_override(item: str) -> tuple[str, Any]:
@@ -326,238 +328,9 @@ def parse_override(item: str) -> tuple[str, Any]:
 def scenario_to_toml(scenario: "Scenario") -> str:
     """Serialise ``scenario`` (every value explicit, None values omitted) to TOML text that
     :func:`loads_scenario` turns back into an equal scenario."""
-    import tomli_w
-
     data = scenario.model_dump(mode="json", exclude_none=True)
     header = (
         f"# tetherdyn scenario {scenario.name!r}, normalised: every value explicit, SI units\n"
         "# (m, kg, s, N, Pa; angles in degrees where the key ends in _deg).\n"
     )
     return header + tomli_w.dumps(data)
-
-
-# --------------------------------------------------------------------------- error text
-def _join(prefix: str, part: Union[str, int]) -> str:
-    if isinstance(part, int):
-        return f"{prefix}[{part}]"
-    return f"{prefix}.{part}" if prefix else str(part)
-
-
-def _fmt(value: Any, limit: int = 60) -> str:
-    """A value as it would look in TOML (shortened)."""
-    if isinstance(value, bool):
-        text = "true" if value else "false"
-    elif isinstance(value, enum.Enum):
-        text = repr(value.value)
-    elif isinstance(value, str):
-        text = repr(value)
-    elif isinstance(value, (list, tuple)):
-        text = "[" + ", ".join(_fmt(v, limit) for v in value) + "]"
-    elif isinstance(value, dict):
-        text = "{" + ", ".join(f"{k} = {_fmt(v, limit)}" for k, v in value.items()) + "}"
-    else:
-        text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _unwrap(tp: Any) -> list[Any]:
-    """The leaf types inside Optional / Union / Annotated / list / dict."""
-    origin = typing.get_origin(tp)
-    if origin is typing.Annotated:
-        return _unwrap(typing.get_args(tp)[0])
-    if origin is Union or _is_pipe_union(tp):
-        return [t for arg in typing.get_args(tp) for t in _unwrap(arg)]
-    if origin in (list, tuple, set, frozenset, dict):
-        args = typing.get_args(tp)
-        return [t for arg in args[-1:] for t in _unwrap(arg)]
-    return [tp]
-
-
-def _is_pipe_union(tp: Any) -> bool:
-    import types
-
-    return isinstance(tp, getattr(types, "UnionType", ()))
-
-
-def _is_model(tp: Any) -> bool:
-    from pydantic import BaseModel
-
-    return isinstance(tp, type) and issubclass(tp, BaseModel)
-
-
-def _tag_of(model: Any, tag: str) -> Optional[str]:
-    """The name of ``model``'s Literal field that equals ``tag`` (a discriminated-union tag)."""
-    for name, field in model.model_fields.items():
-        if typing.get_origin(field.annotation) is typing.Literal and tag in typing.get_args(
-            field.annotation
-        ):
-            return name
-    return None
-
-
-class _Where:
-    """The dotted key of a pydantic error location and the schema types found there."""
-
-    def __init__(self, root: Any, loc: tuple):
-        self.key = ""
-        self.models: list[Any] = [root]  # candidate model classes at the current position
-        self.leaf: list[Any] = []  # leaf types of the last field reached
-        self.tag: Optional[str] = None  # discriminated-union tag passed on the way
-        self.discriminator: Optional[str] = None  # ... and the key that holds it
-        self.field: Any = None  # FieldInfo of the last field reached
-        for part in loc:
-            if isinstance(part, int):
-                self.key = _join(self.key, part)
-                continue
-            field = next(
-                (m.model_fields[part] for m in self.models if part in m.model_fields), None
-            )
-            if field is not None:
-                self.key = _join(self.key, part)
-                self.field = field
-                self.leaf = _unwrap(field.annotation)
-                self.models = [t for t in self.leaf if _is_model(t)]
-                continue
-            tagged = [m for m in self.models if _tag_of(m, str(part))]
-            if tagged:  # a discriminated-union branch: not part of the TOML key
-                self.discriminator = _tag_of(tagged[0], str(part))
-                self.models = tagged
-                self.tag = str(part)
-                continue
-            self.key = _join(self.key, part)  # unknown key (or a pydantic-internal step)
-            self.leaf, self.field = [], None
-
-    def allowed_keys(self) -> list[str]:
-        keys: list[str] = []
-        for m in self.models:
-            keys.extend(k for k in m.model_fields if k not in keys)
-        return keys
-
-    def enum_values(self) -> list[str]:
-        return [repr(e.value) for t in self.leaf if isinstance(t, type) and issubclass(t, enum.Enum) for e in t]
-
-
-_TYPE_WORDS = {
-    "float_type": "a number",
-    "float_parsing": "a number",
-    "int_type": "an integer",
-    "int_parsing": "an integer",
-    "int_from_float": "an integer",
-    "bool_type": "true or false",
-    "bool_parsing": "true or false",
-    "string_type": "a string",
-    "string_too_long": "a shorter string",
-    "list_type": "an array",
-    "tuple_type": "an array",
-    "model_type": "a table",
-    "model_attributes_type": "a table",
-    "dict_type": "a table",
-}
-_BOUNDS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
-
-
-def _describe(err: Mapping[str, Any], root: Any) -> str:
-    """One line ``key = value: what is allowed`` for one pydantic error."""
-    kind = err["type"]
-    loc = tuple(err.get("loc", ()))
-    ctx = err.get("ctx") or {}
-    value = err.get("input")
-    where = _Where(root, loc)
-    key = where.key or "(top level)"
-
-    if kind == "extra_forbidden":
-        parent = _Where(root, loc[:-1])
-        allowed = ", ".join(parent.allowed_keys())
-        table = f" of [{parent.key}]" if parent.key else ""
-        return f"{key}: unknown key{table} (allowed: {allowed})"
-    if kind == "missing":
-        branch = f" (needed for {where.discriminator} = {where.tag!r})" if where.tag else ""
-        return f"{key}: required key is missing{branch}"
-    if kind == "union_tag_invalid":
-        disc = str(ctx.get("discriminator", "")).strip("'")
-        return (
-            f"{_join(where.key, disc)} = {_fmt(ctx.get('tag'))}: "
-            f"must be one of {ctx.get('expected_tags')}"
-        )
-    if kind == "union_tag_not_found":
-        disc = str(ctx.get("discriminator", "")).strip("'")
-        tags = _union_tags(where)
-        return f"{_join(where.key, disc)}: required key is missing" + (
-            f" (one of {tags})" if tags else ""
-        )
-    if kind in ("enum", "literal_error"):
-        values = ", ".join(where.enum_values()) or str(ctx.get("expected", ""))
-        return f"{key} = {_fmt(value)}: must be one of {values}"
-    if kind in _BOUNDS:
-        return f"{key} = {_fmt(value)}: must be {_allowed_range(where.field, ctx)}"
-    if kind == "finite_number":
-        return f"{key} = {_fmt(value)}: must be a finite number, {_allowed_range(where.field, ctx)}"
-    if kind in ("too_short", "too_long"):
-        lo, hi = _length_limits(where, ctx)
-        n = ctx.get("actual_length")
-        want = f"exactly {lo}" if lo == hi and lo is not None else (
-            f"at least {lo}" if kind == "too_short" else f"at most {hi}"
-        )
-        got = f" (got {n})" if n is not None else ""
-        return f"{key} = {_fmt(value)}: must have {want} items{got}"
-    if kind in _TYPE_WORDS:
-        return f"{key} = {_fmt(value)}: must be {_TYPE_WORDS[kind]}"
-    if kind in ("value_error", "assertion_error") and where.field is not None and loc:
-        return f"{key} = {_fmt(value)}: {ctx.get('error', err.get('msg', ''))}"  # one field's check
-    if kind in ("value_error", "assertion_error", "cross_field"):
-        msg = str(ctx.get("error", ctx.get("message", err.get("msg", ""))))
-        m = re.match(r"([A-Za-z_]\w*)\b", msg)
-        if where.key and m and m.group(1) in where.allowed_keys():
-            return f"{where.key}.{msg}"  # the message starts with a key of this table
-        return f"{where.key}: {msg}" if where.key else msg
-    return f"{key} = {_fmt(value)}: {err.get('msg', kind)}"
-
-
-def _allowed_range(field: Any, ctx: Mapping[str, Any]) -> str:
-    """Both bounds of a number field, e.g. ``>= 0.001 and <= 100000`` (pydantic's context
-    gives only the one broken)."""
-    bounds = {k: v for k, v in ctx.items() if k in ("gt", "ge", "lt", "le")}
-    for meta in _metadata(field):
-        for name in ("gt", "ge", "lt", "le"):
-            if getattr(meta, name, None) is not None:
-                bounds.setdefault(name, getattr(meta, name))
-    symbols = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
-    parts = [f"{symbols[k]} {bounds[k]:g}" for k in ("gt", "ge", "lt", "le") if k in bounds]
-    return " and ".join(parts) if parts else "a finite number"
-
-
-def _union_tags(where: _Where) -> str:
-    tags = []
-    for m in where.models:
-        for field in m.model_fields.values():
-            if typing.get_origin(field.annotation) is typing.Literal:
-                tags.extend(repr(a) for a in typing.get_args(field.annotation))
-    return ", ".join(tags)
-
-
-def _length_limits(where: _Where, ctx: Mapping[str, Any]) -> tuple[Optional[int], Optional[int]]:
-    """Both length limits of the field (pydantic's context gives only the one broken)."""
-    lo, hi = ctx.get("min_length"), ctx.get("max_length")
-    for meta in _metadata(where.field):
-        lo = getattr(meta, "min_length", None) if lo is None else lo
-        hi = getattr(meta, "max_length", None) if hi is None else hi
-    return lo, hi
-
-
-def _metadata(field: Any) -> list[Any]:
-    """Constraint objects of a field, including those inside Optional[Annotated[...]]."""
-    if field is None:
-        return []
-    out = list(field.metadata)
-    stack = [field.annotation]
-    while stack:
-        tp = stack.pop()
-        origin = typing.get_origin(tp)
-        if origin is typing.Annotated:
-            args = typing.get_args(tp)
-            for meta in args[1:]:
-                out.extend(getattr(meta, "metadata", None) or [meta])
-            stack.append(args[0])
-        elif origin is Union or _is_pipe_union(tp) or origin is list:
-            stack.extend(typing.get_args(tp))
-    return out
