@@ -51,8 +51,7 @@ def plot_run(source, outdir, times: Sequence[float] | None = None,
     """
     movie = None
     if animate:
-        from tetherdyn.errors import ScenarioError
-        from tetherdyn.plotting.animation import animation_path
+        from tetherdyn.plotting.animation import animation_path  # noqa: PLC0415 (animation imports this module)
 
         try:  # a bad file name is an input error, found before drawing anything
             movie = animation_path(Path(outdir) / "animation.gif" if animate is True else animate)
@@ -71,11 +70,11 @@ def plot_run(source, outdir, times: Sequence[float] | None = None,
         _plot_max_stress(ds, outdir / "max_stress.png", name),
     ]
     if "thrust" in ds:
-        from tetherdyn.plotting.ship import plot_ship
+        from tetherdyn.plotting.ship import plot_ship  # noqa: PLC0415 (ship imports this module)
 
         files.append(plot_ship(ds, outdir / "ship.png", name))
     if movie is not None:
-        from tetherdyn.plotting.animation import animate_run
+        from tetherdyn.plotting.animation import animate_run  # noqa: PLC0415 (animation imports this module)
 
         files.append(animate_run(ds, movie))
     return files
@@ -140,7 +139,7 @@ def select_time_indices(time: np.ndarray, times: Sequence[float] | None = None) 
 def _plot_shape(ds: xr.Dataset, idx: np.ndarray, horizontal: str, path: Path, name: str) -> Path:
     """Tether shape in the ``horizontal``-z plane at true scale (equal axes), and the
     deflection along ``horizontal`` from t = 0 [m] against altitude, at samples ``idx``."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     pos = ds["position"].isel(time=idx)
     h, z = pos.sel(xyz=horizontal).values, pos.sel(xyz="z").values

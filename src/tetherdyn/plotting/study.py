@@ -48,7 +48,7 @@ def _style(loop: str):
 def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Path:
     """Steady stress components, and the Tsai-Hill strength ratio with the required ratio,
     against altitude."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
         fig = _figure(1, height=5.5)
@@ -87,7 +87,7 @@ def plot_sensitivity(rows_by_parameter: dict, path: Path, nominal: dict | None =
     """Change of the steady altitude, offset, top tension and max stress from the value at the
     nominal coefficient (``nominal``: {parameter: value}; default the sweep's middle), against
     each swept coefficient."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
         ncols = len(rows_by_parameter)
@@ -121,7 +121,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
     """Bode magnitude |G(j omega)| from each wind band to each critical parameter, open loop
     (solid) vs closed loop (dashed), one panel per parameter (``fr`` of
     :func:`tetherdyn.study.linear.linear_section`)."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     omega = np.asarray(fr["omega_rad_s"])
     period = 2 * np.pi / omega
@@ -149,7 +149,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
 def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | None = None) -> Path:
     """Altitude deviation, max longitudinal stress increase, ship displacement and ship thrust
     per axis (with the thrust limit), one line style per loop, gust window shaded."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     limits = limits or {}
     with mpl.rc_context({"font.size": FONT}):
@@ -198,7 +198,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
 def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
     """Tether shape snapshots: the x-z plane at true scale (equal axes, km), and the x and y
     deflections from t = 0 [m] against altitude (not exaggerated: in metres)."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     r = ds["position"].values
     t = ds["time"].values
@@ -234,7 +234,7 @@ def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
 def plot_reductions(rows: list[dict], thesis: dict, path: Path) -> Path:
     """Bar chart of the control reductions [%] of both critical parameters, per run, with the
     thesis's values (``thesis``: {plane: percent}) as lines."""
-    import matplotlib as mpl
+    import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
         fig = _figure(1, width=10.0, height=4.5)

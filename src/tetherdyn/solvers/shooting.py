@@ -28,6 +28,8 @@ import numpy as np
 from scipy import integrate, optimize
 
 from tetherdyn.errors import ScenarioError
+from tetherdyn.model.environment import atmosphere_of, wind_field_of
+from tetherdyn.model.parameters import balloon_properties, tether_properties
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
 
 SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
@@ -64,9 +66,6 @@ class ContinuousCable:
 def _cable_terms(scenario: Scenario, wind=None):
     """(tether properties, atmosphere, steady wind, balloon properties, g) of a scenario;
     ``wind`` (a WindField) replaces the scenario's."""
-    from tetherdyn.model.environment import atmosphere_of, wind_field_of  # noqa: PLC0415
-    from tetherdyn.model.parameters import balloon_properties, tether_properties  # noqa: PLC0415
-
     env = scenario.environment
     atm = atmosphere_of(env)
     wind = (wind or wind_field_of(env, scenario.source_dir)).without_gusts()

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tetherdyn.analysis.steady_report import steady_state
+from tetherdyn.errors import SteadyStateError
 from tetherdyn.model.build import build_model
 from tetherdyn.model.extensible import TetherModel
 from tetherdyn.physics.stresses import bore_pressure, hoop_stress
@@ -41,7 +42,6 @@ def trim(scenario: Scenario) -> Trim:
     model = build_model(scenario)
     st = solve_steady(model)
     if not st.converged:
-        from tetherdyn.errors import SteadyStateError
 
         raise SteadyStateError(f"no steady state for {scenario.name}: {st.message}", time=0.0)
     model.thrust[:] = st.thrust
