@@ -1,5 +1,6 @@
-"""Shared fixtures: winds (uniform, veering table, power law, with a tapered gust), the
-two atmospheres, and a central-difference helper for the derivative-block tests."""
+"""Shared fixtures: winds (uniform, veering table, power law, with a tapered gust, with
+turbulence), the two atmospheres, and a central-difference helper for the derivative-block
+tests."""
 from __future__ import annotations
 
 import math
@@ -8,6 +9,7 @@ import numpy as np
 import pytest
 
 from tetherdyn.environment.atmosphere import Atmosphere
+from tetherdyn.environment.turbulence import TurbulenceField
 from tetherdyn.environment.wind import WIND_POWER, WindField, read_wind_csv, resolve_wind_table
 from tetherdyn.physics.records import Air
 
@@ -15,6 +17,16 @@ from tetherdyn.physics.records import Air
 def _gust(axis: int, taper: float) -> list[float]:
     # one-minus-cosine, amplitude 3 m/s, 0..20 s, band 60..120 m with cosine tapers
     return [0.0, float(axis), 3.0, 0.0, 20.0, 60.0, 120.0, taper]
+
+
+def _turbulence() -> TurbulenceField:
+    """A random field on 7 altitudes (0..150 m) and 11 times (0..10 s): what the kernels
+    interpolate, without the statistics of a generated one."""
+    z = np.linspace(0.0, 150.0, 7)
+    t = np.linspace(0.0, 10.0, 11)
+    values = np.random.default_rng(11).normal(0.0, 1.5, (t.size, z.size, 3))
+    grid = np.array([z[0], 1.0 / (z[1] - z[0]), z.size, t[0], 1.0 / (t[1] - t[0]), t.size])
+    return TurbulenceField(z, t, values, grid)
 
 
 def _winds() -> dict[str, WindField]:
@@ -29,6 +41,8 @@ def _winds() -> dict[str, WindField]:
         "power-law": WindField(power, np.zeros((0, 3)), np.zeros((0, 8))),
         "table+gust": WindField(table_spec, small, np.array([_gust(1, 25.0), _gust(0, 0.0)])),
         "power+gust": WindField(power, np.zeros((0, 3)), np.array([_gust(0, 40.0)])),
+        "table+gust+turbulence": WindField(table_spec, small, np.array([_gust(1, 25.0)]),
+                                           _turbulence()),
     }
 
 
@@ -47,7 +61,8 @@ def atmosphere(request) -> Atmosphere:
 
 def air_record(atmosphere: Atmosphere, wind: WindField) -> Air:
     """The kernels' record of an atmosphere and a wind."""
-    return Air(atmosphere.params, wind.spec, wind.table, wind.gusts)
+    return Air(atmosphere.params, wind.spec, wind.table, wind.gusts, wind.turbulence_grid,
+               wind.turbulence_values)
 
 
 def central(fun, x: np.ndarray, step: float) -> np.ndarray:

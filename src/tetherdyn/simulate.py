@@ -17,6 +17,7 @@ See :func:`choose_solver` for how ``solver = "auto"`` decides.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Protocol
@@ -26,7 +27,7 @@ from numba import njit
 from scipy import integrate
 
 from . import __version__
-from .environment.wind import wind_xyz
+from .environment.wind import air_wind_xyz
 from .errors import IntegrationError, ScenarioError
 from .end_forces import end_force_series
 from .io.checkpoint import PREFIX, Checkpoint
@@ -437,6 +438,23 @@ class Controller(Protocol):
         """Force [N] (3-vector) on the ship node for the coming interval."""
 
 
+def add_turbulence(model: TetherModel, y0: np.ndarray, t_end: float, info: dict) -> None:
+    """Generate the scenario's ``[environment.turbulence]`` (if any, and if the model's wind
+    has none yet) on the node altitudes of the initial state ``y0``, over
+    ``turbulence.duration`` (default ``t_end``) [s], and give it to the model's wind; the
+    generation time [s] goes into ``info["turbulence_seconds"]``. A resumed run passes the
+    run's initial state, so that it regenerates the same field."""
+    spec = model.scenario.environment.turbulence
+    if spec is None or model.wind_field.turbulence is not None:
+        return
+    started = time.perf_counter()
+    r, _ = model.nodes(0.0, y0)
+    diameter = model.scenario.balloon.diameter if model.has_balloon else 0.0
+    model.wind_field = model.wind_field.with_turbulence(spec, r[:, 2], spec.duration or t_end,
+                                                        diameter)
+    info["turbulence_seconds"] = time.perf_counter() - started
+
+
 def simulate(scenario: Scenario | str | Path, *, duration: float | None = None,
              progress: Callable[[float, float], None] | None = None,
              checkpoint: Path | None = None, resume: Checkpoint | None = None,
@@ -472,6 +490,7 @@ def simulate(scenario: Scenario | str | Path, *, duration: float | None = None,
         y0, info = resume.state["y"], {"initial": f"resumed at t = {resume.time:.6g} s"}
     elif y0 is None:
         y0, info = initial_state(model)
+    add_turbulence(model, y0 if resume is None else initial_state(model)[0], t_end, info)
     atol = absolute_tolerances(model, sim)
     if choice.native:
         return _simulate_native(model, sim, t_end, y0, info, choice, atol, progress, checkpoint,
@@ -744,10 +763,9 @@ def _record_native(ts, ys, args, ftmp, base_nodes, rec_time, rec_pos, rec_vel, r
     tension = args.work.tension
     moment = args.work.moment
     thrust = args.thrust
-    spec, table, gusts = args.air.wind_spec, args.air.wind_table, args.air.gusts
     rec_time[k] = ts
     for i in range(r.shape[0]):
-        wx, wy, wz = wind_xyz(r[i, 2], ts, spec, table, gusts)
+        wx, wy, wz = air_wind_xyz(r[i, 2], ts, args.air)
         rec_wind[k, i, 0] = wx
         rec_wind[k, i, 1] = wy
         rec_wind[k, i, 2] = wz

@@ -24,6 +24,10 @@ Encoding (all float64):
     ``(1 - cos pi s)/2`` rising over 0 <= s <= 1, then 1; ramp ``s`` over 0 <= s <= 1,
     then 1. Band factor: 1 inside the band, ``(1 + cos(pi d/taper))/2`` at a distance
     ``d < taper`` outside it, 0 further away (``taper = 0`` is a sharp edge).
+``turbulence_grid[6]``, ``turbulence[n_t, n_z, 3]``
+    A generated turbulence field and its grid (:mod:`tetherdyn.environment.turbulence`);
+    an empty ``turbulence`` (``n_t = 0``) means none. The ``air_*`` kernels add it to the
+    steady wind and the gusts.
 """
 from __future__ import annotations
 
@@ -37,6 +41,8 @@ from numba import njit
 
 from ..interpolation import segment, segment_slope, segment_value
 from ..scenarios.schema import Axis, Environment, Gust, GustShape, PowerLawWind, UniformWind
+from .turbulence import (NO_GRID, NO_VALUES, TurbulenceField, generate, grid_altitudes,
+                         turbulence_rate_xyz, turbulence_shear_xyz, turbulence_xyz)
 
 WIND_TABLE = 0  # wind_spec[0]: tabulated profile (also the uniform wind)
 WIND_POWER = 1  # wind_spec[0]: power law
@@ -240,16 +246,68 @@ def wind_shear_xyz(z, t, wind_spec, wind_table, gusts, derivative):
     return sx + gx, sy + gy, sz + gz
 
 
-@njit(cache=True)
-def _velocity_many(z, t, wind_spec, wind_table, gusts, out):
-    for k in range(z.size):
-        wind_velocity(z[k], t[k], wind_spec, wind_table, gusts, out[k])
+@njit(cache=True, inline="always")
+def total_wind_xyz(z, t, wind_spec, wind_table, gusts, turbulence_grid, turbulence):
+    """:func:`wind_xyz` plus the turbulence (if any) [m/s]."""
+    wx, wy, wz = wind_xyz(z, t, wind_spec, wind_table, gusts)
+    if turbulence.shape[0] == 0:
+        return wx, wy, wz
+    tx, ty, tz = turbulence_xyz(z, t, turbulence_grid, turbulence)
+    return wx + tx, wy + ty, wz + tz
+
+
+@njit(cache=True, inline="always")
+def total_rate_xyz(z, t, gusts, turbulence_grid, turbulence):
+    """Partial time derivative at fixed z [m/s^2] of the gusts plus the turbulence."""
+    ax, ay, az = gusts_xyz(z, t, gusts, True)
+    if turbulence.shape[0] == 0:
+        return ax, ay, az
+    tx, ty, tz = turbulence_rate_xyz(z, t, turbulence_grid, turbulence)
+    return ax + tx, ay + ty, az + tz
+
+
+@njit(cache=True, inline="always")
+def air_wind_xyz(z, t, air):
+    """Wind [m/s] of an :class:`~tetherdyn.physics.records.Air` record at (z, t): steady
+    profile, gusts and turbulence."""
+    return total_wind_xyz(z, t, air.wind_spec, air.wind_table, air.gusts, air.turbulence_grid,
+                          air.turbulence)
+
+
+@njit(cache=True, inline="always")
+def air_rate_xyz(z, t, air):
+    """Partial time derivative of :func:`air_wind_xyz` at fixed z [m/s^2]."""
+    return total_rate_xyz(z, t, air.gusts, air.turbulence_grid, air.turbulence)
+
+
+@njit(cache=True, inline="always")
+def air_shear_xyz(z, t, air, derivative):
+    """d/dz of :func:`air_wind_xyz` (``derivative`` False) or of :func:`air_rate_xyz`
+    (True) at fixed t [1/s or 1/s^2]: :func:`wind_shear_xyz` plus the turbulence's."""
+    sx, sy, sz = wind_shear_xyz(z, t, air.wind_spec, air.wind_table, air.gusts, derivative)
+    if air.turbulence.shape[0] == 0:
+        return sx, sy, sz
+    tx, ty, tz = turbulence_shear_xyz(z, t, air.turbulence_grid, air.turbulence, derivative)
+    return sx + tx, sy + ty, sz + tz
 
 
 @njit(cache=True)
-def _acceleration_many(z, t, gusts, out):
+def _velocity_many(z, t, wind_spec, wind_table, gusts, turbulence_grid, turbulence, out):
     for k in range(z.size):
-        wind_acceleration(z[k], t[k], gusts, out[k])
+        wx, wy, wz = total_wind_xyz(z[k], t[k], wind_spec, wind_table, gusts, turbulence_grid,
+                                    turbulence)
+        out[k, 0] = wx
+        out[k, 1] = wy
+        out[k, 2] = wz
+
+
+@njit(cache=True)
+def _acceleration_many(z, t, gusts, turbulence_grid, turbulence, out):
+    for k in range(z.size):
+        ax, ay, az = total_rate_xyz(z[k], t[k], gusts, turbulence_grid, turbulence)
+        out[k, 0] = ax
+        out[k, 1] = ay
+        out[k, 2] = az
 
 
 @njit(cache=True)
@@ -361,16 +419,23 @@ def _encode_gust(gust: Gust) -> list[float]:
 
 # --------------------------------------------------------------------------- field
 class WindField:
-    """The wind of a scenario: steady profile plus gusts, as kernel-ready arrays.
+    """The wind of a scenario: steady profile plus gusts (and turbulence once generated),
+    as kernel-ready arrays.
 
-    ``spec`` (float64[6]), ``table`` (float64[m, 3]) and ``gusts`` (float64[g, 8]) are
-    the arrays described in the module docstring; pass them to the kernels.
+    ``spec`` (float64[6]), ``table`` (float64[m, 3]), ``gusts`` (float64[g, 8]),
+    ``turbulence_grid`` (float64[6]) and ``turbulence_values`` (float64[n_t, n_z, 3]) are the
+    arrays described in the module docstring; pass them to the kernels. ``turbulence`` is
+    the :class:`~tetherdyn.environment.turbulence.TurbulenceField` or None.
     """
 
-    def __init__(self, spec: np.ndarray, table: np.ndarray, gusts: np.ndarray) -> None:
+    def __init__(self, spec: np.ndarray, table: np.ndarray, gusts: np.ndarray,
+                 turbulence: TurbulenceField | None = None) -> None:
         self.spec = np.ascontiguousarray(spec, dtype=np.float64).reshape(6)
         self.table = np.ascontiguousarray(table, dtype=np.float64).reshape(-1, 3)
         self.gusts = np.ascontiguousarray(gusts, dtype=np.float64).reshape(-1, 8)
+        self.turbulence = turbulence
+        self.turbulence_grid = NO_GRID if turbulence is None else turbulence.grid
+        self.turbulence_values = NO_VALUES if turbulence is None else turbulence.values
         if self.spec[0] == WIND_TABLE and self.table.shape[0] == 0:
             raise ValueError("a tabulated wind needs at least one table row")
 
@@ -394,30 +459,45 @@ class WindField:
 
     def __repr__(self) -> str:
         kind = "power" if self.spec[0] == WIND_POWER else f"table[{self.table.shape[0]}]"
-        return f"WindField({kind}, scale={self.spec[1]:g}, gusts={self.gusts.shape[0]})"
+        turb = "" if self.turbulence is None else ", turbulence"
+        return f"WindField({kind}, scale={self.spec[1]:g}, gusts={self.gusts.shape[0]}{turb})"
 
     def without_gusts(self) -> "WindField":
-        """A copy with the steady profile only (for steady states)."""
+        """A copy with the steady profile only (for steady states): no gusts, no turbulence."""
         return WindField(self.spec.copy(), self.table.copy(), np.zeros((0, 8)))
 
     def scaled(self, factor: float) -> "WindField":
-        """A copy whose steady profile is multiplied by ``factor`` (gusts unchanged)."""
+        """A copy whose steady profile is multiplied by ``factor`` (gusts and turbulence
+        unchanged)."""
         spec = self.spec.copy()
         spec[1] *= factor
-        return WindField(spec, self.table.copy(), self.gusts.copy())
+        return WindField(spec, self.table.copy(), self.gusts.copy(), self.turbulence)
+
+    def with_turbulence(self, spec, node_altitudes, duration: float,
+                        balloon_diameter: float = 0.0) -> "WindField":
+        """A copy with the turbulence of ``spec`` (``[environment.turbulence]``) generated over
+        ``duration`` [s] on a uniform grid spanning ``node_altitudes`` [m], convected by this
+        field's steady wind, its top row filtered by the admittance of a balloon of
+        ``balloon_diameter`` [m] if ``spec.balloon_admittance``
+        (:func:`tetherdyn.environment.turbulence.generate`)."""
+        z = grid_altitudes(node_altitudes)
+        top = balloon_diameter if spec.balloon_admittance else 0.0
+        field = generate(spec, z, self.steady(z)[:, :2], duration, top)
+        return WindField(self.spec.copy(), self.table.copy(), self.gusts.copy(), field)
 
     def velocity(self, z, t=0.0) -> np.ndarray:
         """Wind [m/s], shape (n, 3), at altitudes ``z`` [m] and times ``t`` [s] (broadcast)."""
         z, t = _flat(z, t)
         out = np.empty((z.size, 3))
-        _velocity_many(z, t, self.spec, self.table, self.gusts, out)
+        _velocity_many(z, t, self.spec, self.table, self.gusts, self.turbulence_grid,
+                       self.turbulence_values, out)
         return out
 
     def acceleration(self, z, t=0.0) -> np.ndarray:
         """Partial time derivative of the wind [m/s^2], shape (n, 3), at fixed ``z``."""
         z, t = _flat(z, t)
         out = np.empty((z.size, 3))
-        _acceleration_many(z, t, self.gusts, out)
+        _acceleration_many(z, t, self.gusts, self.turbulence_grid, self.turbulence_values, out)
         return out
 
     def steady(self, z) -> np.ndarray:

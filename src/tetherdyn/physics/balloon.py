@@ -10,7 +10,7 @@ import math
 from numba import njit
 
 from ..environment.atmosphere import air_density, air_density_gradient
-from ..environment.wind import gusts_xyz, wind_shear_xyz, wind_xyz
+from ..environment.wind import air_rate_xyz, air_shear_xyz, air_wind_xyz
 
 @njit(cache=True, inline="always")
 def balloon_forces(t, r, v, balloon, air, wind_out, dwdt, force):
@@ -23,7 +23,7 @@ def balloon_forces(t, r, v, balloon, air, wind_out, dwdt, force):
     rho = air_density(r[2], air.atm)
     g = balloon.gravity
     vol = balloon.volume
-    wx, wy, wz = wind_xyz(r[2], t, air.wind_spec, air.wind_table, air.gusts)
+    wx, wy, wz = air_wind_xyz(r[2], t, air)
     wind_out[0] = wx
     wind_out[1] = wy
     wind_out[2] = wz
@@ -35,7 +35,7 @@ def balloon_forces(t, r, v, balloon, air, wind_out, dwdt, force):
     force[1] += q * uy
     force[2] += q * uz + (rho * vol - balloon.mass) * g
     if balloon.fluid_inertia:
-        ax, ay, az = gusts_xyz(r[2], t, air.gusts, True)
+        ax, ay, az = air_rate_xyz(r[2], t, air)
         dwdt[0] = ax
         dwdt[1] = ay
         dwdt[2] = az
@@ -71,7 +71,7 @@ def balloon_blocks(t, r, v, balloon, air, wind, dwdt, du, dz):
     z = r[2]
     rho = air_density(z, air.atm)
     drho = air_density_gradient(z, air.atm)
-    s0, s1, s2 = wind_shear_xyz(z, t, air.wind_spec, air.wind_table, air.gusts, False)
+    s0, s1, s2 = air_shear_xyz(z, t, air, False)
     vol = balloon.volume
     kd = 0.5 * rho * balloon.cd * balloon.area
     u0 = wind[0] - v[0]
@@ -90,7 +90,7 @@ def balloon_blocks(t, r, v, balloon, air, wind, dwdt, du, dz):
     dz[2] = kd * um * u2 * ratio + du[2, 0] * s0 + du[2, 1] * s1 + du[2, 2] * s2
     dz[2] += drho * vol * balloon.gravity
     if balloon.fluid_inertia:
-        q0, q1, q2 = wind_shear_xyz(z, t, air.wind_spec, air.wind_table, air.gusts, True)
+        q0, q1, q2 = air_shear_xyz(z, t, air, True)
         fi = vol * (1.0 + balloon.ca)
         dz[0] += fi * (drho * dwdt[0] + rho * q0)
         dz[1] += fi * (drho * dwdt[1] + rho * q1)

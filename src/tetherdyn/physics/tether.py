@@ -21,7 +21,7 @@ import math
 from numba import njit
 
 from ..environment.atmosphere import ATM_CONSTANT, air_density, air_density_gradient
-from ..environment.wind import wind_shear_xyz, wind_xyz
+from ..environment.wind import air_shear_xyz, air_wind_xyz
 
 
 @njit(cache=True, inline="always")
@@ -245,7 +245,7 @@ def distributed_loads(t, r, v, unit, tether, air, wind_out, added_mass, force):
     for j in range(n_el):
         zm = 0.5 * (r[j, 2] + r[j + 1, 2])
         rho = air_density(zm, air.atm)
-        wx, wy, wz = wind_xyz(zm, t, air.wind_spec, air.wind_table, air.gusts)
+        wx, wy, wz = air_wind_xyz(zm, t, air)
         wind_out[j, 0] = wx
         wind_out[j, 1] = wy
         wind_out[j, 2] = wz
@@ -303,7 +303,7 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
         if tether.buoyancy:
             dz[2] = drho * area * lj * grav
         return
-    s0, s1, s2 = wind_shear_xyz(zm, t, air.wind_spec, air.wind_table, air.gusts, False)
+    s0, s1, s2 = air_shear_xyz(zm, t, air, False)
     u0 = wind[j, 0] - 0.5 * (v[j, 0] + v[j + 1, 0])
     u1 = wind[j, 1] - 0.5 * (v[j, 1] + v[j + 1, 1])
     u2 = wind[j, 2] - 0.5 * (v[j, 2] + v[j + 1, 2])

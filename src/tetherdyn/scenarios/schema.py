@@ -255,6 +255,72 @@ class Gust(Strict):
     )
 
 
+TURBULENCE_PROBABILITIES = (2e-1, 1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6)  # rows of MIL-F-8785C Fig. 7
+TURBULENCE_W20_KT = {1e-2: 15.0, 1e-3: 30.0, 1e-5: 45.0}  # light, moderate, severe
+
+
+class Turbulence(Strict):
+    """Continuous turbulence added to the wind (:mod:`tetherdyn.environment.turbulence`).
+
+    Sources: spectra, scales and intensities of MIL-F-8785C (1980) sec. 3.7.2 and Fig. 7
+    (intensity against altitude by probability of exceedance; the table as in JSBSim's
+    FGWinds.cpp) and MIL-HDBK-1797 (1997) app. B (same laws; its Dryden form uses L/2);
+    low-altitude W_20 of 15, 30, 45 kt for light (1e-2), moderate (1e-3) and severe (1e-5);
+    Davenport coherence (A. G. Davenport, QJRMS 87, 1961; decay C = 10 for vertical
+    separations as in E. Simiu and R. H. Scanlan, Wind Effects on Structures, 1996) [R] or the
+    IEC 61400-1 ed. 3 exponential coherence (L_c = 8.1 x 42 m); Taylor's frozen turbulence;
+    synthesis after P. S. Veers, SAND88-0152 (1988). Over the sea surface ESDU 85020 would
+    give the boundary-layer intensities; the MIL low-altitude law stands in for the lowest
+    600 m here.
+    """
+
+    model: Literal["von_karman", "dryden"] = "von_karman"
+    # -, a row of MIL-F-8785C Fig. 7: 1e-2 light, 1e-3 moderate, 1e-5 severe (the design level)
+    probability_of_exceedance: Number(1e-6, 0.2) = 1e-5
+    wind_speed_20ft: Optional[WindSpeed] = None  # m/s, W_20 of the low-altitude law (default by probability)
+    intensity_scale: Number(0.0, 10.0) = 1.0  # -, multiplies every sigma
+    components: Annotated[list[Literal["u", "v", "w"]], Field(min_length=1, max_length=3)] = Field(
+        default_factory=lambda: ["u", "v", "w"])  # u along the mean wind, v across, w vertical
+    coherence: Literal["davenport", "iec"] = "davenport"
+    coherence_decay: Number(0.1, 100.0) = 10.0  # -, Davenport's C in exp(-C f dz / U)
+    coherence_length: Number(1.0, 1.0e5) = 340.2  # m, IEC L_c in exp(-12 sqrt((f dz/U)^2 + (0.12 dz/L_c)^2))
+    seed: Annotated[int, Field(strict=True, ge=0, le=2**63 - 1)] = 0  # random seed (a sweep varies it)
+    cutoff_frequency: Number(0.01, 20.0) = 0.5  # Hz, no content above; the grid step is 1/(8 f_c)
+    duration: Optional[Interval] = None  # s, length of the field (default: the run's)
+    ramp: Time = 60.0  # s, cosine ramp-in from the steady state
+    # the balloon's wind filtered by the aerodynamic admittance of its size (Vickery 1965,
+    # in J. D. Holmes, Wind Loading of Structures, 2015) [R]: it does not feel smaller eddies
+    balloon_admittance: Flag = True
+
+    checks: ClassVar[tuple[Check, ...]] = (
+        lambda v: f"probability_of_exceedance = {v('probability_of_exceedance'):g}: allowed are "
+        f"{', '.join(f'{p:g}' for p in TURBULENCE_PROBABILITIES)} (the rows of MIL-F-8785C Fig. 7)"
+        if v("probability_of_exceedance") is not None and not any(
+            math.isclose(v("probability_of_exceedance"), p, rel_tol=1e-9)
+            for p in TURBULENCE_PROBABILITIES) else None,
+        lambda v: f"probability_of_exceedance = {v('probability_of_exceedance'):g}: MIL-F-8785C "
+        "gives the low-altitude W_20 only for 1e-2, 1e-3, 1e-5: give wind_speed_20ft"
+        if v("probability_of_exceedance") is not None and v("wind_speed_20ft") is None
+        and not any(math.isclose(v("probability_of_exceedance"), p, rel_tol=1e-9)
+                    for p in TURBULENCE_W20_KT) else None,
+        lambda v: f"components = {v('components')}: each of u, v, w at most once"
+        if v("components") is not None and len(set(v("components"))) != len(v("components"))
+        else None,
+    )
+
+    @property
+    def table_probability(self) -> float:
+        """The Fig. 7 row this ``probability_of_exceedance`` names."""
+        return min(TURBULENCE_PROBABILITIES,
+                   key=lambda p: abs(math.log(p) - math.log(self.probability_of_exceedance)))
+
+    def w20(self) -> float:
+        """W_20 [m/s]: ``wind_speed_20ft`` or MIL-F-8785C's for the probability."""
+        if self.wind_speed_20ft is not None:
+            return self.wind_speed_20ft
+        return TURBULENCE_W20_KT[self.table_probability] * 0.514444
+
+
 class Environment(Strict):
     atmosphere: AtmosphereKind = AtmosphereKind.ussa1976
     air_density: Number(1.0e-6, 2.0e4) = 1.225  # kg/m^3, atmosphere = "constant" (1025: water)
@@ -263,6 +329,7 @@ class Environment(Strict):
     wind: WindProfile = Field(default_factory=lambda: UniformWind(profile="uniform"))
     wind_scale: Number(0.0, 10.0) = 1.0  # multiplies the steady wind profile
     gusts: list[Gust] = Field(default_factory=list)
+    turbulence: Optional[Turbulence] = None  # continuous turbulence (none by default)
 
 
 # --------------------------------------------------------------------------- tether
