@@ -371,6 +371,31 @@ class WallAllowables(Strict):
     required_strength_ratio: Number(1.0, 100.0) = 3.0  # -, creep rupture (aramid)
 
 
+class FatigueCurve(Strict):
+    """S-N curve of the pipe wall along its axis, for rainflow/Miner fatigue damage
+    (:mod:`tetherdyn.study.statistics`): a cycle of stress range ds about the mean s_m lasts
+    N = cycles_at_reference (reference_range / ds_eq)^exponent cycles, with the Goodman mean
+    stress correction ds_eq = ds / (1 - s_m / ultimate) (S. Suresh, Fatigue of Materials,
+    2nd ed., Cambridge 1998, sec. 7.2) [R].
+
+    Defaults [A], for the aramid/epoxy wall of :class:`WallAllowables`: ultimate = its axial
+    tension allowable (840 MPa); the flat S-N curves of aramid/epoxy laminates lose about 5-8 %
+    of their strength per decade of cycles (R. Talreja, Fatigue of Composite Materials,
+    Technomic 1987, ch. 2; J. F. Mandell, in K. L. Reifsnider (ed.), Fatigue of Composite
+    Materials, Elsevier 1991) [R], i.e. a Basquin exponent of about 12 near 1e7 cycles, and a
+    fully reversed amplitude at 1e7 cycles of about 30 % of the ultimate (range 504 MPa).
+    Replace them with the wall's test data.
+    """
+
+    exponent: Number(1.0, 100.0) = 12.0  # -, Basquin slope m
+    reference_range: Number(1.0e3, 1.0e11) = 504.0e6  # Pa, fully reversed range at cycles_at_reference
+    cycles_at_reference: Number(1.0, 1.0e15) = 1.0e7  # -
+    ultimate: Number(1.0e3, 1.0e11) = 840.0e6  # Pa, for the Goodman correction
+    source: Annotated[str, Field(strict=True, max_length=1000)] = (
+        "aramid/epoxy wall, Basquin m = 12 and 504 MPa at 1e7 cycles [A] "
+        "(Talreja 1987; Mandell 1991) with Goodman correction to 840 MPa")
+
+
 class Tether(Strict):
     model: TetherModel = TetherModel.extensible
     length: Number(1.0e-3, 1.0e5)  # m, unstretched
@@ -396,6 +421,7 @@ class Tether(Strict):
     slack: Flag = True  # no compressive axial force
     strength: Optional[Number(0.0, 1.0e12, above=True)] = None  # Pa, wall strength for safety factors
     allowables: Optional[WallAllowables] = None  # composite wall (study strength check)
+    fatigue: Optional[FatigueCurve] = None  # S-N curve of the wall (study fatigue damage)
 
     checks: ClassVar[tuple[Check, ...]] = (
         lambda v: f"inner_diameter = {v('inner_diameter')} must be smaller than "
