@@ -121,11 +121,12 @@ def figures(monkeypatch):
     import tetherdyn.plotting as base
     import tetherdyn.plotting_linear as linear
     import tetherdyn.plotting_ship as ship
+    import tetherdyn.plotting_statistics as statistics
     import tetherdyn.plotting_study as study
     import tetherdyn.plotting_validation as validation
 
     saved = []
-    for module in (base, linear, ship, study, validation):
+    for module in (base, linear, ship, statistics, study, validation):
         original = module._save
 
         def capture(fig, path, _original=original):
@@ -308,3 +309,27 @@ def test_plot_command_animates_and_refuses_a_bad_suffix(tmp_path, capsys):
     assert (tmp_path / "p" / "ship.png").exists()
     assert main(["plot", str(run), "--out", str(tmp_path / "q"), "--animate", "a.avi"]) == 2
     assert "must end in .gif or .mp4" in capsys.readouterr().err
+
+
+def test_statistics_figures_read_right(tmp_path, figures):
+    """Distributions and return values, exceedance and the rainflow spectrum: units in the
+    labels, no offsets, every point inside the axes; the PNGs are written."""
+    import tetherdyn.plotting_statistics as ps
+    from tetherdyn.scenarios.schema import FatigueCurve
+    from tetherdyn.study.statistics import fatigue_damage, fit_extremes
+
+    rng = np.random.default_rng(1)
+    samples = {"open": 20e6 + 3e6 * rng.gumbel(size=20), "closed": 12e6 + 2e6 * rng.gumbel(size=20)}
+    fits = {k: fit_extremes(v, distribution="gumbel", bootstrap=20) for k, v in samples.items()}
+    t = np.linspace(0, 600, 601)
+    stress = {k: 5e8 + 1e7 * np.sin(t / 7) * (1 + rng.normal(0, 0.3, t.size)) for k in samples}
+    fatigue = {k: fatigue_damage(v, 600.0) for k, v in stress.items()}
+    paths = [ps.plot_extremes(samples, fits, "stress increase", "MPa", 1e-6, tmp_path / "e.png"),
+             ps.plot_exceedance(samples, fits, 20e6, "stress increase", "MPa", 1e-6,
+                                tmp_path / "x.png"),
+             ps.plot_fatigue(fatigue, FatigueCurve(), tmp_path / "f.png")]
+    for p in paths:
+        assert p.stat().st_size > 1000 and p.read_bytes()[:8] == PNG_SIGNATURE
+    assert len(figures) == 3
+    for fig in figures:
+        assert_axes_read_right(fig)

@@ -11,7 +11,7 @@ from scipy import stats
 
 from tetherdyn.scenarios.schema import FatigueCurve
 from tetherdyn.study.statistics import (cycles, cycles_to_failure, exceedance, fatigue_damage,
-                                        fit_extremes)
+                                        fit_extremes, range_at_cycles)
 
 
 def test_rainflow_on_the_astm_e1049_example():
@@ -37,6 +37,7 @@ def test_miner_damage_of_constant_amplitude_against_the_closed_form():
     assert res.life_s == pytest.approx(n * 10.0 * life / n, rel=1e-9)
     # a mean stress at the ultimate: no life left; a zero range: no damage
     assert cycles_to_failure(1e6, 800e6, curve) == 0.0
+    assert range_at_cycles(life, m, curve) == pytest.approx(2 * a, rel=1e-12)
     assert fatigue_damage(np.full(10, 5e8), 10.0, curve).damage == 0.0
 
 

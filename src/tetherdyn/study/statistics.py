@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats
 
 from tetherdyn.scenarios.schema import FatigueCurve
 
@@ -55,8 +56,6 @@ class ExtremeFit:
 
     def exceedance_probability(self, limit: float) -> float:
         """P(one block's maximum > ``limit``) of the fitted distribution."""
-        from scipy import stats  # noqa: PLC0415
-
         return float(getattr(stats, FIT_DISTRIBUTIONS[self.distribution]).sf(limit, *self.params))
 
 
@@ -87,8 +86,6 @@ def exceedance(maxima, limit: float, fit: ExtremeFit | None = None,
                confidence: float = 0.95) -> dict:
     """P(a run's peak > ``limit``): the counted fraction with its Clopper-Pearson interval
     and, given ``fit``, the fitted distribution's value."""
-    from scipy import stats  # noqa: PLC0415
-
     x = np.asarray(maxima, float)
     k = int(np.sum(x > limit))
     ci = stats.binomtest(k, x.size).proportion_ci(confidence, method="exact")
@@ -120,6 +117,14 @@ def cycles_to_failure(stress_range, mean, curve: FatigueCurve) -> np.ndarray:
         equivalent = np.where(margin > 0.0, ds / np.where(margin > 0.0, margin, 1.0), np.inf)
         return np.where(equivalent > 0.0, curve.cycles_at_reference
                         * (curve.reference_range / equivalent) ** curve.exponent, np.inf)
+
+
+def range_at_cycles(n, mean, curve: FatigueCurve) -> np.ndarray:
+    """The stress range [Pa] about ``mean`` [Pa] that fails in ``n`` cycles: the inverse of
+    :func:`cycles_to_failure`."""
+    equivalent = curve.reference_range * (curve.cycles_at_reference / np.asarray(n, float)) ** (
+        1.0 / curve.exponent)
+    return equivalent * max(1.0 - mean / curve.ultimate, 0.0)
 
 
 @dataclass(frozen=True)
