@@ -172,7 +172,8 @@ def test_a_rerun_resumes_the_interrupted_study(interrupted_study, quick_study):
     for key, stamp in stamps.items():  # the finished runs were reused, not computed again
         assert (out / "runs" / f"{key}.nc").stat().st_mtime_ns == stamp, key
     recorded = _manifest_runs(out)
-    assert set(recorded) == {r["key"] for r in quick_study[1]["runs"] if r["status"] == "completed"}
+    done = quick_study[1]["runs"] + quick_study[1]["turbulence_runs"]
+    assert set(recorded) == {r["key"] for r in done if r["status"] == "completed"}
 
 
 def _fake_study(out, configuration: str) -> None:
@@ -244,8 +245,19 @@ def test_quick_study_tables_are_complete_and_finite(quick_study):
             assert row["altitude_reduction_pct"] > 0, row  # control reduces, not increases
             assert row["stress_reduction_pct"] > 0, row
         assert study["cost_study"]
+    # the turbulence section: every seed completed in each loop, finite peaks and return
+    # values that grow with the return period, and a fatigue damage
+    turb = study["turbulence"]
+    assert set(turb["loops"]) == ({"open", "closed"} if study["control_status"] == "ok" else {"open"})
+    for loop, e in turb["loops"].items():
+        assert e["runs"] == 3 and e["failed"] == 0, loop
+        for key in ("altitude_deviation_m", "stress_increase_Pa"):
+            assert all(p > 0 and math.isfinite(p) for p in e[key]["peaks"]), (loop, key)
+            assert np.all(np.diff(e[key]["levels"]) > 0), (loop, key)
+        assert e["fatigue"]["mean_damage"] > 0
     doc = json.loads((out / "study.json").read_text())
     assert doc["mode"] == "quick"
+    assert doc["turbulence"]["loops"].keys() == turb["loops"].keys()
     assert all((out / "runs" / f"{r['key']}.nc").exists() for r in study["runs"]
                if r["status"] == "completed")
 
@@ -257,7 +269,7 @@ def test_quick_study_report_renders(quick_study):
     assert re.search(r"\*\*Verdict: (SAFE|NOT SAFE)\*\*", md)
     for heading in ("Contents", "Summary", "Steady state", "Sensitivity", "System modes",
                     "Frequency responses", "Disturbance cases", "Ship effort against its limits",
-                    "Cost-function study", "Comparison with the thesis"):
+                    "Turbulence", "Cost-function study", "Comparison with the thesis"):
         assert heading in md and heading in page
     assert "Oscillatory modes: axial" in md  # the bounce mode is listed
     assert study["summary"][0].startswith("Verdict: ")

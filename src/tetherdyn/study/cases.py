@@ -85,14 +85,20 @@ class Run:
     sim_duration: float  # s
     loop: str  # "open" or a weighting name of the LQR study ("closed" = the nominal one)
     margins: bool = False  # also compute the design's loop-at-input margins (cost study)
+    seed: int | None = None  # turbulence seed: a turbulence run (no gust) when given
 
     @property
     def key(self) -> str:
+        if self.seed is not None:
+            return f"{self.case.name}-S{self.seed}-{self.loop}"
         return f"{self.case.name}-T{self.gust_duration:g}-{self.loop}"
 
     def overrides(self) -> dict:
-        return {"tether.elements": self.elements, "simulation.duration": self.sim_duration,
-                "environment.gusts": [self.case.gust(self.gust_duration)]}
+        out = {"tether.elements": self.elements, "simulation.duration": self.sim_duration,
+               "environment.gusts": [self.case.gust(self.gust_duration)]}
+        if self.seed is not None:
+            out.update({"environment.gusts": [], "environment.turbulence": {"seed": self.seed}})
+        return out
 
 
 def study_runs(quick: bool, loops: list[str]) -> list[Run]:

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics as M
-from .report import write_report
+from .report import fmt, write_report
 
 MPA = 1e-6
 MN = 1e-6
@@ -402,6 +402,75 @@ def _comparison_blocks(study: dict) -> list:
     return b
 
 
+def _turbulence_blocks(study: dict, outdir: Path) -> list:
+    """The turbulence section: what was run, per-loop peaks, return values, exceedance of the
+    allowed deviations and fatigue, with the figures of :mod:`tetherdyn.plotting_statistics`."""
+    from tetherdyn import plotting_statistics as PS
+
+    from .turbulence import PEAKS, RETURN_PERIODS
+
+    sec = study.get("turbulence")
+    b: list = [("h", 2, "Turbulence")]
+    loops = {k: v for k, v in (sec or {}).get("loops", {}).items() if v.get("runs")}
+    if not loops:
+        b.append(("p", "Not available: no completed turbulence run."))
+        return b
+    t = sec["turbulence"]
+    first = next(iter(loops.values()))
+    counts = ", ".join(f"{k}: {v['runs']} completed, {v['failed']} failed" for k, v in loops.items())
+    b.append(("p", f"Continuous turbulence ({t['model'].replace('_', ' ')}, MIL-F-8785C intensities "
+                   f"at probability of exceedance {t['probability_of_exceedance']:g}, components "
+                   f"{', '.join(t['components'])}, {t['coherence']} coherence, cut off at "
+                   f"{t['cutoff_frequency']:g} Hz, ramped in over {t['ramp']:g} s) on the design wind, "
+                   f"no gust; {first['runs']} seeds of {first['duration_s']:g} s per loop "
+                   f"({counts}). "
+                   "Peaks are per run, relative to the steady state at t = 0; return values are "
+                   "exceeded once in T runs on average (maximum-likelihood fit, "
+                   "bootstrap interval); limits are the allowed deviations of the LQR weights."))
+    head = ["loop", "quantity", "mean peak", "largest peak", "fit"]
+    head += [f"{T:g}-run value" for T in RETURN_PERIODS] + ["limit", "runs over limit",
+                                                          "P(run > limit), fitted"]
+    rows = []
+    for loop, e in loops.items():
+        for key, (label, unit, factor) in PEAKS.items():
+            item = e[key]
+            ex = item["exceedance"]
+            levels = [f"{fmt(v * factor)} ({fmt(lo * factor)} to {fmt(hi * factor)})" for v, lo, hi
+                      in zip(item.get("levels", []), item.get("lower", []), item.get("upper", []))]
+            levels += ["-"] * (len(RETURN_PERIODS) - len(levels))
+            rows.append([loop, f"{label} [{unit}]", item["mean"] * factor, item["max"] * factor,
+                         item.get("distribution", item.get("fit_status", "-")), *levels,
+                         ex["limit"] * factor, f"{ex['exceeded']} of {ex['runs']}",
+                         ex.get("fitted", math.nan)])
+    b.append(("table", head, rows))
+    fig = outdir / "figures"
+    for key, (label, unit, factor) in PEAKS.items():
+        samples = {loop: np.array(e[key]["peaks"]) for loop, e in loops.items()}
+        fits = {loop: e[key]["fit"] for loop, e in loops.items() if "fit" in e[key]}
+        name = key.split("_")[0]
+        b.append(("img", str(PS.plot_extremes(samples, fits, label, unit, factor,
+                                               fig / f"turbulence_{name}_extremes.png")),
+                  f"Per-run peak {label} in turbulence: distribution and return values."))
+        b.append(("img", str(PS.plot_exceedance(samples, fits, sec["limits"][key], label, unit,
+                                                factor, fig / f"turbulence_{name}_exceedance.png")),
+                  f"Probability that a run's peak {label} exceeds a value, against the limit."))
+    fat = {loop: e["fatigue"] for loop, e in loops.items()}
+    from tetherdyn.scenarios.schema import FatigueCurve
+
+    curve = FatigueCurve(**sec["fatigue_curve"])
+    b.append(("p", "Fatigue of the wall (rainflow count of the maximum longitudinal stress, Miner's "
+                   f"rule, S-N curve: {curve.source}): "
+                   + "; ".join(f"{loop} loop, mean damage {f['mean_damage']:.3g} per "
+                               f"{loops[loop]['duration_s']:g} s run, i.e. a life of "
+                               f"{f['life_years']:.3g} years in continuous turbulence of this level"
+                               for loop, f in fat.items()) + "."))
+    b.append(("img", str(PS.plot_fatigue({loop: f["example"] for loop, f in fat.items()}, curve,
+                                          fig / "turbulence_fatigue.png")),
+              "Rainflow spectrum of the wall stress of each loop's most damaging run against "
+              "the S-N curve."))
+    return b
+
+
 def build_report(study: dict, outdir: Path) -> dict:
     """Draw the figures and the 3-D views, write report.md and report.html; returns
     {figure name: path}."""
@@ -446,6 +515,7 @@ def build_report(study: dict, outdir: Path) -> dict:
         if k.startswith("history:"):
             b.append(("img", v, f"Time histories, open vs closed loop: {k.split(':')[1]} "
                                 "(gust window shaded, ship thrust against its limit)."))
+    b += _turbulence_blocks(study, outdir)
     head, rows = _effort_table(study)
     b += [("h", 2, "Ship effort against its limits"),
           ("p", "Per horizontal axis, as the limits are defined (tetherdyn.scenarios.schema.Ship). "

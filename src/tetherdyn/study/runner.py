@@ -40,6 +40,8 @@ def execute(run: Run, outdir: str) -> dict:
     record = {"key": run.key, "case": run.case.name, "title": run.case.title,
               "plane": run.case.plane, "shape": run.case.shape, "gust_duration_s": run.gust_duration,
               "loop": run.loop, "elements": run.elements, "sim_duration_s": run.sim_duration}
+    if run.seed is not None:
+        record["seed"] = run.seed
     try:
         if run.case.name in dict(list_builtin()):
             sc = load_scenario(run.case.name, run.overrides())

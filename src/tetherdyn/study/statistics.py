@@ -17,6 +17,7 @@ exceedance probabilities of limits, and fatigue damage of the tether wall.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,8 @@ from scipy import stats
 from tetherdyn.scenarios.schema import FatigueCurve
 
 FIT_DISTRIBUTIONS = {"gev": "genextreme", "gumbel": "gumbel_r"}
+BOOTSTRAP_SEED = 20140  # the bootstrap intervals are reproducible
+BOOTSTRAP_CHUNK = 50  # pyextremes computes up to this many resamples without a process pool
 
 
 # --------------------------------------------------------------------------- per run
@@ -62,7 +65,8 @@ class ExtremeFit:
 def fit_extremes(maxima, periods=(2.0, 10.0, 100.0, 1000.0), distribution: str = "gev",
                  alpha: float = 0.95, bootstrap: int = 200) -> ExtremeFit:
     """Fit the block maxima ``maxima`` (one per run) by maximum likelihood with pyextremes
-    and return the values at ``periods`` [runs] with ``alpha`` bootstrap intervals."""
+    and return the values at ``periods`` [runs] with ``alpha`` bootstrap intervals (from
+    ``bootstrap`` resamples, rounded up to a multiple of 50; reproducible)."""
     import pandas as pd  # noqa: PLC0415
     from pyextremes import EVA  # noqa: PLC0415
 
@@ -74,8 +78,23 @@ def fit_extremes(maxima, periods=(2.0, 10.0, 100.0, 1000.0), distribution: str =
     eva = EVA.from_extremes(pd.Series(x, index=index), method="BM", extremes_type="high",
                             block_size=block)
     eva.fit_model("MLE", distribution=FIT_DISTRIBUTIONS[distribution])
-    table = eva.get_summary(return_period=list(periods), return_period_size=block, alpha=alpha,
-                            n_samples=bootstrap)
+    # pyextremes draws its bootstrap seeds from NumPy's global generator and forks a process
+    # pool for more than 50 samples at once: seed it (and restore it after), and grow the
+    # sample 50 at a time, in this process
+    state = np.random.get_state()
+    np.random.seed(BOOTSTRAP_SEED)
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # degenerate resamples
+            n = BOOTSTRAP_CHUNK
+            while n < bootstrap:
+                eva.get_return_value(periods[0], return_period_size=block, alpha=alpha,
+                                     n_samples=n)
+                n += BOOTSTRAP_CHUNK
+            table = eva.get_summary(return_period=list(periods), return_period_size=block,
+                                    alpha=alpha, n_samples=n)
+    finally:
+        np.random.set_state(state)
     params = tuple(float(v) for v in eva.model.fit_parameters.values())
     return ExtremeFit(distribution, params, np.asarray(periods, float),
                       table["return value"].to_numpy(float), table["lower ci"].to_numpy(float),

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from . import cases as C
 from . import control
+from . import turbulence as turb
 from .metrics import CRITICAL, reduction
 
 THESIS_REDUCTION = {"in-plane": 65.0, "out-of-plane": 90.0}  # %, the thesis's practical controllers
@@ -87,21 +88,29 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
         runs = [dataclasses.replace(r, margins=True) if r.loop != "open" and r.case.name ==
                 COST_STUDY_CASES[0] and r.gust_duration == _mid(quick, r.case) else r for r in runs]
         runs.sort(key=lambda r: not r.margins)
+    runs += turb.runs(quick, loops, C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS)
     from .manifest import Manifest, configuration_hash
     from .runner import run_all
 
     manifest = Manifest(outdir, configuration_hash(runs))
-    records = run_all(runs, outdir / "runs", workers, progress, manifest)
+    everything = run_all(runs, outdir / "runs", workers, progress, manifest)
+    records = [r for r in everything if "seed" not in r]
+    turbulent = [r for r in everything if "seed" in r]
+    facts = steady["facts"]
+    limits = {"altitude_deviation_m": facts.get("weight_altitude_m", math.nan),
+              "stress_increase_Pa": facts.get("weight_stress_Pa", math.nan)}
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,
-             "cases": case_table(records), "cost_study": cost_table(records)}
+             "cases": case_table(records), "cost_study": cost_table(records),
+             "turbulence": turb.section(turbulent, limits), "turbulence_runs": turbulent}
     from .content import build_report
 
     study["figures"] = build_report(study, outdir)
     study["wall_time_s"] = time.perf_counter() - started
     doc = {k: v for k, v in study.items() if k != "steady"}
     doc["steady"] = {k: v for k, v in steady.items() if k not in ("profile", "positions")}
+    doc["turbulence"] = turb.serialisable(study["turbulence"])
     write_json_atomic(doc, outdir / "study.json")
     return study
 
