@@ -61,9 +61,15 @@ def _interrupted(scenario, path, t_stop):
         simulate(scenario, checkpoint=path, progress=progress)
 
 
-def test_checkpoints_do_not_change_the_run_and_resume_bit_for_bit(tmp_path, small_chunks):
-    plain = load_scenario("lab-balloon", LAB)
-    checkpointed = load_scenario("lab-balloon", {**LAB, "simulation.checkpoint_interval": 1.0})
+TURBULENCE = {"environment.turbulence.seed": 2, "environment.turbulence.ramp": 1.0}
+
+
+@pytest.mark.parametrize("extra", [{}, TURBULENCE], ids=["gust", "gust+turbulence"])
+def test_checkpoints_do_not_change_the_run_and_resume_bit_for_bit(tmp_path, small_chunks, extra):
+    """A resumed turbulent run regenerates the same field (on the run's initial state)."""
+    plain = load_scenario("lab-balloon", {**LAB, **extra})
+    checkpointed = load_scenario("lab-balloon", {**LAB, **extra,
+                                                 "simulation.checkpoint_interval": 1.0})
     reference = simulate(plain).dataset
     path = tmp_path / "lab.checkpoint.nc"
     full = simulate(checkpointed, checkpoint=path).dataset

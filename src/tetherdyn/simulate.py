@@ -438,16 +438,22 @@ class Controller(Protocol):
         """Force [N] (3-vector) on the ship node for the coming interval."""
 
 
-def add_turbulence(model: TetherModel, y0: np.ndarray, t_end: float, info: dict) -> None:
+def add_turbulence(model: TetherModel, y0: np.ndarray, t_end: float, info: dict,
+                   resumed: bool = False) -> None:
     """Generate the scenario's ``[environment.turbulence]`` (if any, and if the model's wind
     has none yet) on the node altitudes of the initial state ``y0``, over
     ``turbulence.duration`` (default ``t_end``) [s], and give it to the model's wind; the
-    generation time [s] goes into ``info["turbulence_seconds"]``. A resumed run passes the
-    run's initial state, so that it regenerates the same field."""
+    generation time [s] goes into ``info["turbulence_seconds"]``. A ``resumed`` run
+    regenerates it on the run's own initial state (``simulation.initial``), so that the
+    field is the same."""
     spec = model.scenario.environment.turbulence
     if spec is None or model.wind_field.turbulence is not None:
         return
     started = time.perf_counter()
+    if resumed:
+        thrust = model.thrust.copy()  # initial_state trims a ship: keep the resumed thrust
+        y0, _ = initial_state(model)
+        model.thrust[:] = thrust
     r, _ = model.nodes(0.0, y0)
     diameter = model.scenario.balloon.diameter if model.has_balloon else 0.0
     model.wind_field = model.wind_field.with_turbulence(spec, r[:, 2], spec.duration or t_end,
@@ -490,7 +496,7 @@ def simulate(scenario: Scenario | str | Path, *, duration: float | None = None,
         y0, info = resume.state["y"], {"initial": f"resumed at t = {resume.time:.6g} s"}
     elif y0 is None:
         y0, info = initial_state(model)
-    add_turbulence(model, y0 if resume is None else initial_state(model)[0], t_end, info)
+    add_turbulence(model, y0, t_end, info, resumed=resume is not None)
     atol = absolute_tolerances(model, sim)
     if choice.native:
         return _simulate_native(model, sim, t_end, y0, info, choice, atol, progress, checkpoint,
