@@ -271,3 +271,18 @@ def test_analytic_jacobian_with_turbulence_equals_central_differences():
     acceleration_jacobian_analytic(t, y, model.kernel_args(model.wind_field.without_gusts()),
                                    model.dof, reach, kb, plain)
     assert np.max(np.abs(plain[-2] - work[-2])) > 1e-6 * np.max(np.abs(work[-2]))
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("probability_of_exceedance", 3e-3, "allowed are 0.2, 0.1, 0.01, 0.001, 0.0001, 1e-05, 1e-06"),
+    ("probability_of_exceedance", 1e-4, "give wind_speed_20ft"),
+    ("components", ["u", "u"], "each of u, v, w at most once"),
+    ("cutoff_frequency", 0.0, "cutoff_frequency"),
+    ("model", "kaimal", "von_karman"),
+])
+def test_bad_turbulence_input_names_the_key(key, value, message):
+    from tetherdyn.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="environment.turbulence") as err:
+        load_scenario("vhatb", {f"environment.turbulence.{key}": value})
+    assert message in str(err.value)

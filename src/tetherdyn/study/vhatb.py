@@ -103,7 +103,8 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,
              "cases": case_table(records), "cost_study": cost_table(records),
-             "turbulence": turb.section(turbulent, limits), "turbulence_runs": turbulent}
+             "turbulence": turb.section(turbulent, limits, _fatigue_curve()),
+             "turbulence_runs": turbulent}
     from .content import build_report
 
     study["figures"] = build_report(study, outdir)
@@ -113,6 +114,14 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     doc["turbulence"] = turb.serialisable(study["turbulence"])
     write_json_atomic(doc, outdir / "study.json")
     return study
+
+
+def _fatigue_curve():
+    """The base scenario's ``[tether.fatigue]`` (None: the defaults)."""
+    from tetherdyn.scenarios.loader import load_scenario
+
+    base, extra = C.base_scenario_name()
+    return load_scenario(base, extra).tether.fatigue
 
 
 def _mid(quick: bool, case) -> float:
