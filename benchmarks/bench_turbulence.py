@@ -5,11 +5,14 @@ default (design-level) ``[environment.turbulence]``:
 
 1. the turbulence generation time (best of several) and its fraction of one run's wall time
    (target <= 10 %);
-2. the wall time of one turbulent run (median over seeds, numba cache warm), at the scenario's
+2. the time of one turbulent run (median over seeds, numba cache warm), at the scenario's
    tolerances (``tolerance_basis = "force"``) and at ``"length"``, with the peak stress
    increase of each (what the looser basis costs in accuracy), and the projection to 1000 runs
    on 2 cores (target <= 5 min, i.e. <= 0.6 s per run per core);
 3. for comparison, the same run without turbulence.
+
+Times are CPU seconds of this process (``time.process_time``; the integrator's wall time is
+printed beside them): on a shared machine the wall time also counts the other processes.
 
     .venv/bin/python benchmarks/bench_turbulence.py [--quick]
 """
@@ -37,7 +40,7 @@ def scenario(seed: int | None, basis: str = "force"):
 
 
 def generation_time(repeat: int) -> tuple[float, int]:
-    """Best wall time [s] of generating the field on the steady state's node altitudes, and
+    """Best CPU time [s] of generating the field on the steady state's node altitudes, and
     the number of grid values."""
     from tetherdyn.model import build_model
 
@@ -47,23 +50,26 @@ def generation_time(repeat: int) -> tuple[float, int]:
     r, _ = model.nodes(0.0, y0)
     best = float("inf")
     for _ in range(repeat):
-        started = time.perf_counter()
+        started = time.process_time()
         wind = model.wind_field.with_turbulence(sc.environment.turbulence, r[:, 2], DURATION,
                                                 sc.balloon.diameter)
-        best = min(best, time.perf_counter() - started)
+        best = min(best, time.process_time() - started)
     return best, wind.turbulence.values.size
 
 
-def run_times(seeds, basis: str) -> tuple[list[float], list[float], list[int]]:
-    """Wall times [s] of the integration, peak stress increases [Pa] and steps per seed."""
-    walls, peaks, steps = [], [], []
+def run_times(seeds, basis: str) -> tuple[list[float], list[float], list[float], list[int]]:
+    """CPU times [s] of whole runs (steady state, generation, integration), the integrator's
+    wall times [s], peak stress increases [Pa] and steps, per seed."""
+    cpu, walls, peaks, steps = [], [], [], []
     for seed in seeds:
+        started = time.process_time()
         res = simulate(scenario(seed, basis))
+        cpu.append(time.process_time() - started)
         walls.append(res.summary["wall_time_s"])
         s = res.dataset["max_longitudinal_stress"].values
         peaks.append(float(s.max() - s[0]))
         steps.append(res.summary["steps"])
-    return walls, peaks, steps
+    return cpu, walls, peaks, steps
 
 
 def main() -> None:
@@ -75,18 +81,21 @@ def main() -> None:
     gen, size = generation_time(5)
     print(f"vhatb, N = {ELEMENTS}, {DURATION:g} s, default [environment.turbulence] "
           f"(von Karman, severe 1e-5, 0.5 Hz cut-off)")
-    print(f"turbulence generation: {1e3 * gen:.1f} ms for {size} grid values")
+    print(f"turbulence generation: {1e3 * gen:.1f} ms CPU for {size} grid values")
     rows = {}
     for basis in ("force", "length"):
-        walls, peaks, steps = run_times(seeds, basis)
-        rows[basis] = (statistics.median(walls), peaks, statistics.median(steps))
-    plain = simulate(scenario(None)).summary["wall_time_s"]
-    print(f"{'tolerance basis':16s} {'run [s]':>8s} {'steps':>7s} {'gen/run':>8s} "
-          f"{'1000 runs, 2 cores [min]':>25s} {'peak stress increase by seed [MPa]'}")
-    for basis, (wall, peaks, steps) in rows.items():
-        print(f"{basis:16s} {wall:8.3f} {steps:7.0f} {100 * gen / wall:7.1f}% "
-              f"{1000 * wall / 2 / 60:25.1f} {' '.join(f'{1e-6 * p:.2f}' for p in peaks)}")
-    print(f"without turbulence: {plain:.3f} s")
+        cpu, walls, peaks, steps = run_times(seeds, basis)
+        rows[basis] = (statistics.median(cpu), statistics.median(walls), peaks,
+                       statistics.median(steps))
+    started = time.process_time()
+    simulate(scenario(None))
+    plain = time.process_time() - started
+    print(f"{'tolerance basis':16s} {'run CPU [s]':>11s} {'wall [s]':>9s} {'steps':>7s} "
+          f"{'gen/run':>8s} {'1000 runs, 2 cores [min]':>25s} peak stress increase by seed [MPa]")
+    for basis, (cpu, wall, peaks, steps) in rows.items():
+        print(f"{basis:16s} {cpu:11.3f} {wall:9.3f} {steps:7.0f} {100 * gen / cpu:7.1f}% "
+              f"{1000 * cpu / 2 / 60:25.1f} {' '.join(f'{1e-6 * p:.2f}' for p in peaks)}")
+    print(f"without turbulence: {plain:.3f} s CPU (steady state and integration)")
     print(f"targets: generation <= {100 * TARGET_FRACTION:.0f} % of a run, run <= {TARGET_RUN_S} s "
           f"per core (1000 runs in 5 min on 2 cores)")
 

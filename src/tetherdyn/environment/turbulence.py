@@ -236,6 +236,19 @@ def correlate(xi: np.ndarray, rho: np.ndarray) -> np.ndarray:
     return y
 
 
+@njit(cache=True)
+def _assemble(xyz, ramp, out):
+    """out[k, i, a] = ramp[k] xyz[a, i, k mod m] for k = 0 .. m (the last sample closes the
+    periodic record): the kernels' layout, one time slab contiguous."""
+    m = xyz.shape[2]
+    for k in range(m + 1):
+        km = k % m
+        r = ramp[k]
+        for i in range(xyz.shape[1]):
+            for a in range(3):
+                out[k, i, a] = r * xyz[a, i, km]
+
+
 def generate(spec, altitudes: np.ndarray, mean_wind_xy: np.ndarray,
              duration: float, top_diameter: float = 0.0) -> TurbulenceField:
     """Generate the field of ``spec`` (``[environment.turbulence]``) over ``duration`` [s] at
@@ -253,29 +266,32 @@ def generate(spec, altitudes: np.ndarray, mean_wind_xy: np.ndarray,
     psd = np.stack([temporal_psd(spec.model, c, f[:, None], sigma[None, :, c],
                                  scale[None, :, c], speed[None, :]) for c in range(3)], axis=2)
     rng = np.random.default_rng(spec.seed)
-    xi = rng.standard_normal((n_freq, z.size, 3, 2)) @ np.array([1.0, -1.0j])  # a - i b
+    ab = rng.standard_normal((n_freq, z.size, 3, 2))
+    xi = ab[..., 0] - 1j * ab[..., 1]  # a - i b
     rho = np.exp(-np.diff(_decay_coordinate(spec, f[:, None], z, speed), axis=1))
     y = correlate(xi, rho)
-    spectrum = np.zeros((m // 2 + 1, z.size, 3), complex)
-    spectrum[1:n_freq + 1] = np.sqrt(psd / period) * y * (0.5 * m)
+    amp = np.sqrt(psd / period) * y * (0.5 * m)  # (k, n, 3): u, v, w
+    amp *= np.array([c in spec.components for c in ("u", "v", "w")], float)
     if top_diameter > 0.0:
-        spectrum[1:n_freq + 1, -1] *= admittance(f, top_diameter, speed[-1])[:, None]
-    uvw = np.fft.irfft(spectrum, n=m, axis=0)  # (m, n, 3): x_n = sum_k Re(c_k e^(i w_k t_n))
-    uvw *= np.array([c in spec.components for c in ("u", "v", "w")], float)
-    times = np.arange(m + 1) * dt
-    uvw = np.concatenate([uvw, uvw[:1]], axis=0)  # periodic: close the last interval
-    if spec.ramp > 0.0:
-        s = np.clip(times / spec.ramp, 0.0, 1.0)
-        uvw *= (0.5 * (1.0 - np.cos(math.pi * s)))[:, None, None]
+        amp[:, -1] *= admittance(f, top_diameter, speed[-1])[:, None]
+    # x, y, z in the spectrum (a rotation per altitude commutes with the transform), laid out
+    # (axis, altitude, frequency) so that the inverse FFT runs along contiguous memory
     direction = np.arctan2(mean_wind_xy[:, 1], mean_wind_xy[:, 0])
     c, s_ = np.cos(direction), np.sin(direction)
-    values = np.empty_like(uvw)
-    values[..., 0] = uvw[..., 0] * c - uvw[..., 1] * s_
-    values[..., 1] = uvw[..., 0] * s_ + uvw[..., 1] * c
-    values[..., 2] = uvw[..., 2]
+    spectrum = np.zeros((3, z.size, m // 2 + 1), complex)
+    spectrum[0, :, 1:n_freq + 1] = (amp[..., 0] * c - amp[..., 1] * s_).T
+    spectrum[1, :, 1:n_freq + 1] = (amp[..., 0] * s_ + amp[..., 1] * c).T
+    spectrum[2, :, 1:n_freq + 1] = amp[..., 2].T
+    xyz = np.fft.irfft(spectrum, n=m, axis=-1)  # x_n = sum_k Re(c_k e^(i w_k t_n))
+    times = np.arange(m + 1) * dt
+    ramp = np.ones(m + 1)
+    if spec.ramp > 0.0:
+        ramp = 0.5 * (1.0 - np.cos(math.pi * np.clip(times / spec.ramp, 0.0, 1.0)))
+    values = np.empty((m + 1, z.size, 3))
+    _assemble(xyz, ramp, values)
     dz = z[1] - z[0]
     grid = np.array([z[0], 1.0 / dz, z.size, 0.0, 1.0 / dt, m + 1])
-    return TurbulenceField(z.copy(), times, np.ascontiguousarray(values), grid)
+    return TurbulenceField(z.copy(), times, values, grid)
 
 
 # --------------------------------------------------------------------------- kernels
