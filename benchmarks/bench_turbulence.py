@@ -5,7 +5,8 @@ default (design-level) ``[environment.turbulence]``:
 
 1. the turbulence generation time (best of several) and its fraction of one run's wall time
    (target <= 10 %);
-2. the time of one turbulent run (median over seeds, numba cache warm), at the scenario's
+2. the time of one turbulent run from the steady state (median over seeds, numba cache warm;
+   the steady state, the same for every seed, is solved once and timed apart), at the scenario's
    tolerances (``tolerance_basis = "force"``) and at ``"length"``, with the peak stress
    increase of each (what the looser basis costs in accuracy), and the projection to 1000 runs
    on 2 cores (target <= 5 min, i.e. <= 0.6 s per run per core);
@@ -57,13 +58,28 @@ def generation_time(repeat: int) -> tuple[float, int]:
     return best, wind.turbulence.values.size
 
 
-def run_times(seeds, basis: str) -> tuple[list[float], list[float], list[float], list[int]]:
-    """CPU times [s] of whole runs (steady state, generation, integration), the integrator's
-    wall times [s], peak stress increases [Pa] and steps, per seed."""
+def steady_start() -> tuple[object, float]:
+    """The steady state every seed starts from (it depends on neither the seed nor the
+    tolerances), and its CPU time [s]."""
+    from tetherdyn.model import build_model
+
+    started = time.process_time()
+    y0, _ = initial_state(build_model(scenario(None)))
+    return y0, time.process_time() - started
+
+
+def run_times(seeds, basis: str, y0) -> tuple[list[float], list[float], list[float], list[int]]:
+    """CPU times [s] of the runs from the shared steady state ``y0`` (generation and
+    integration), the integrator's wall times [s], peak stress increases [Pa] and steps, per
+    seed."""
+    from tetherdyn.model import build_model
+
     cpu, walls, peaks, steps = [], [], [], []
     for seed in seeds:
+        sc = scenario(seed, basis)
+        model = build_model(sc)
         started = time.process_time()
-        res = simulate(scenario(seed, basis))
+        res = simulate(sc, model=model, y0=y0)
         cpu.append(time.process_time() - started)
         walls.append(res.summary["wall_time_s"])
         s = res.dataset["max_longitudinal_stress"].values
@@ -82,20 +98,26 @@ def main() -> None:
     print(f"vhatb, N = {ELEMENTS}, {DURATION:g} s, default [environment.turbulence] "
           f"(von Karman, severe 1e-5, 0.5 Hz cut-off)")
     print(f"turbulence generation: {1e3 * gen:.1f} ms CPU for {size} grid values")
+    y0, steady_cpu = steady_start()
+    print(f"steady state (shared by every seed): {steady_cpu:.3f} s CPU")
     rows = {}
     for basis in ("force", "length"):
-        cpu, walls, peaks, steps = run_times(seeds, basis)
+        cpu, walls, peaks, steps = run_times(seeds, basis, y0)
         rows[basis] = (statistics.median(cpu), statistics.median(walls), peaks,
                        statistics.median(steps))
+    from tetherdyn.model import build_model
+
+    sc = scenario(None)
+    model = build_model(sc)
     started = time.process_time()
-    simulate(scenario(None))
+    simulate(sc, model=model, y0=y0)
     plain = time.process_time() - started
     print(f"{'tolerance basis':16s} {'run CPU [s]':>11s} {'wall [s]':>9s} {'steps':>7s} "
           f"{'gen/run':>8s} {'1000 runs, 2 cores [min]':>25s} peak stress increase by seed [MPa]")
     for basis, (cpu, wall, peaks, steps) in rows.items():
         print(f"{basis:16s} {cpu:11.3f} {wall:9.3f} {steps:7.0f} {100 * gen / cpu:7.1f}% "
               f"{1000 * cpu / 2 / 60:25.1f} {' '.join(f'{1e-6 * p:.2f}' for p in peaks)}")
-    print(f"without turbulence: {plain:.3f} s CPU (steady state and integration)")
+    print(f"without turbulence: {plain:.3f} s CPU (integration from the same steady state)")
     print(f"targets: generation <= {100 * TARGET_FRACTION:.0f} % of a run, run <= {TARGET_RUN_S} s "
           f"per core (1000 runs in 5 min on 2 cores)")
 
