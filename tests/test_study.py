@@ -130,7 +130,10 @@ def test_ctrl_c_stops_the_study_and_its_workers_at_once(interrupted_study):
     assert not alive, f"workers still alive after Ctrl-C: {alive}"
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("tetherdyn: interrupted by SIGINT: "), err
-    assert f"of {len(cases.case_types()) * 2 + 4} runs finished" in lines[0]
+    from tetherdyn.study import turbulence
+
+    turbulent = len(turbulence.runs(True, ["open", "closed"], cases.QUICK_ELEMENTS))
+    assert f"of {len(cases.case_types()) * 2 + 4 + turbulent} runs finished" in lines[0]
     assert len(stamps) >= 2
     assert not (out / "study.json").exists() and not (out / "report.md").exists()
 

@@ -402,9 +402,10 @@ def _comparison_blocks(study: dict) -> list:
     return b
 
 
-def _turbulence_blocks(study: dict, outdir: Path) -> list:
+def _turbulence_blocks(study: dict, outdir: Path, figs: dict) -> list:
     """The turbulence section: what was run, per-loop peaks, return values, exceedance of the
-    allowed deviations and fatigue, with the figures of :mod:`tetherdyn.plotting_statistics`."""
+    allowed deviations and fatigue, with the figures of :mod:`tetherdyn.plotting_statistics`
+    (added to ``figs``)."""
     from tetherdyn import plotting_statistics as PS
 
     from .turbulence import PEAKS, RETURN_PERIODS
@@ -448,11 +449,14 @@ def _turbulence_blocks(study: dict, outdir: Path) -> list:
         samples = {loop: np.array(e[key]["peaks"]) for loop, e in loops.items()}
         fits = {loop: e[key]["fit"] for loop, e in loops.items() if "fit" in e[key]}
         name = key.split("_")[0]
-        b.append(("img", str(PS.plot_extremes(samples, fits, label, unit, factor,
-                                               fig / f"turbulence_{name}_extremes.png")),
+        figs[f"turbulence:{name}:extremes"] = str(PS.plot_extremes(
+            samples, fits, label, unit, factor, fig / f"turbulence_{name}_extremes.png"))
+        figs[f"turbulence:{name}:exceedance"] = str(PS.plot_exceedance(
+            samples, fits, sec["limits"][key], label, unit, factor,
+            fig / f"turbulence_{name}_exceedance.png"))
+        b.append(("img", figs[f"turbulence:{name}:extremes"],
                   f"Per-run peak {label} in turbulence: distribution and return values."))
-        b.append(("img", str(PS.plot_exceedance(samples, fits, sec["limits"][key], label, unit,
-                                                factor, fig / f"turbulence_{name}_exceedance.png")),
+        b.append(("img", figs[f"turbulence:{name}:exceedance"],
                   f"Probability that a run's peak {label} exceeds a value, against the limit."))
     fat = {loop: e["fatigue"] for loop, e in loops.items()}
     from tetherdyn.scenarios.schema import FatigueCurve
@@ -464,8 +468,9 @@ def _turbulence_blocks(study: dict, outdir: Path) -> list:
                                f"{loops[loop]['duration_s']:g} s run, i.e. a life of "
                                f"{f['life_years']:.3g} years in continuous turbulence of this level"
                                for loop, f in fat.items()) + "."))
-    b.append(("img", str(PS.plot_fatigue({loop: f["example"] for loop, f in fat.items()}, curve,
-                                          fig / "turbulence_fatigue.png")),
+    figs["turbulence:fatigue"] = str(PS.plot_fatigue(
+        {loop: f["example"] for loop, f in fat.items()}, curve, fig / "turbulence_fatigue.png"))
+    b.append(("img", figs["turbulence:fatigue"],
               "Rainflow spectrum of the wall stress of each loop's most damaging run against "
               "the S-N curve."))
     return b
@@ -515,7 +520,7 @@ def build_report(study: dict, outdir: Path) -> dict:
         if k.startswith("history:"):
             b.append(("img", v, f"Time histories, open vs closed loop: {k.split(':')[1]} "
                                 "(gust window shaded, ship thrust against its limit)."))
-    b += _turbulence_blocks(study, outdir)
+    b += _turbulence_blocks(study, outdir, figs)
     head, rows = _effort_table(study)
     b += [("h", 2, "Ship effort against its limits"),
           ("p", "Per horizontal axis, as the limits are defined (tetherdyn.scenarios.schema.Ship). "
