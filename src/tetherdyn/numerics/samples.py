@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from tetherdyn.environment.wind import wind_xyz
+from tetherdyn.environment.wind import air_wind_xyz
 from tetherdyn.model.extensible import evaluate
 
 
@@ -64,10 +64,9 @@ def record_sample(ts, ys, args, ftmp, rec, k):
     moment = args.work.moment
     thrust = args.thrust
     base_nodes = rec.base_nodes
-    spec, table, gusts = args.air.wind_spec, args.air.wind_table, args.air.gusts
     rec.time[k] = ts
     for i in range(r.shape[0]):
-        wx, wy, wz = wind_xyz(r[i, 2], ts, spec, table, gusts)
+        wx, wy, wz = air_wind_xyz(r[i, 2], ts, args.air)
         rec.wind[k, i, 0] = wx
         rec.wind[k, i, 1] = wy
         rec.wind[k, i, 2] = wz

@@ -19,6 +19,7 @@ See :func:`choose_solver` for how ``solver = "auto"`` decides.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Protocol
@@ -166,6 +167,28 @@ class Controller(Protocol):
         """Force [N] (3-vector) on the ship node for the coming interval."""
 
 
+def add_turbulence(model: TetherModel, y0: np.ndarray, t_end: float, info: dict,
+                   resumed: bool = False) -> None:
+    """Generate the scenario's ``[environment.turbulence]`` (if any, and if the model's wind
+    has none yet) on the node altitudes of the initial state ``y0``, over
+    ``turbulence.duration`` (default ``t_end``) [s], and give it to the model's wind; the
+    generation time [s] goes into ``info["turbulence_seconds"]``. A ``resumed`` run
+    regenerates it on the run's own initial state (``simulation.initial``), so that the
+    field is the same."""
+    spec = model.scenario.environment.turbulence
+    if spec is None or model.wind_field.turbulence is not None:
+        return
+    started = time.perf_counter()
+    if resumed:
+        thrust = model.thrust.copy()  # initial_state trims a ship: keep the resumed thrust
+        y0, _ = initial_state(model)
+        model.thrust[:] = thrust
+    r, _ = model.nodes(0.0, y0)
+    diameter = model.scenario.balloon.diameter if model.has_balloon else 0.0
+    model.wind_field = model.wind_field.with_turbulence(spec, r[:, 2], spec.duration or t_end,
+                                                        diameter)
+    info["turbulence_seconds"] = time.perf_counter() - started
+
 
 def simulate(scenario: Scenario | str | Path, *, duration: float | None = None,
              progress: Callable[[float, float], None] | None = None,
@@ -203,6 +226,7 @@ def simulate(scenario: Scenario | str | Path, *, duration: float | None = None,
         y0, info = resume.state["y"], {"initial": f"resumed at t = {resume.time:.6g} s"}
     elif y0 is None:
         y0, info = initial_state(model)
+    add_turbulence(model, y0, t_end, info, resumed=resume is not None)
     atol = absolute_tolerances(model, sim)
     rec = allocate_recording(model, sample_times(sim.output_interval, t_end))
     if choice.native:

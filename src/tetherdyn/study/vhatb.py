@@ -15,6 +15,7 @@ from tetherdyn.io.results import write_json_atomic
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.study import cases as C
 from tetherdyn.study import control
+from tetherdyn.study import turbulence as turb
 from tetherdyn.study.content import build_report, scenario_facts
 from tetherdyn.study.linear import linear_section
 from tetherdyn.study.manifest import Manifest, configuration_hash
@@ -71,24 +72,40 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     runs = [dataclasses.replace(r, margins=True) if r.loop != "open" and r.case.name ==
             COST_STUDY_CASES[0] and r.gust_duration == _mid(quick, r.case) else r for r in runs]
     runs.sort(key=lambda r: not r.margins)
+    runs += turb.runs(quick, ["open", "closed"], C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS)
 
     manifest = Manifest(outdir, configuration_hash(runs))
-    records = run_all(runs, outdir / "runs", workers, progress, manifest)
+    everything = run_all(runs, outdir / "runs", workers, progress, manifest)
+    records = [r for r in everything if "seed" not in r]
+    turbulent = [r for r in everything if "seed" in r]
     try:
         searched = worst_gust_section(outdir, quick, ["open", "closed"], workers, progress)
     except KeyboardInterrupt:  # the search's own runs are kept in outdir/worst-gust
-        raise Interrupted(len(records), len(records)) from None
+        raise Interrupted(len(everything), len(everything)) from None
+    facts = steady["facts"]
+    limits = {"altitude_deviation_m": facts.get("weight_altitude_m", math.nan),
+              "stress_increase_Pa": facts.get("weight_stress_Pa", math.nan)}
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "steady": steady, "runs": records,
-             "cases": case_table(records), "cost_study": cost_table(records), "worst_gust": searched}
+             "cases": case_table(records), "cost_study": cost_table(records), "worst_gust": searched,
+             "turbulence": turb.section(turbulent, limits, _fatigue_curve()),
+             "turbulence_runs": turbulent}
 
     study["figures"] = build_report(study, outdir)
     study["wall_time_s"] = time.perf_counter() - started
     doc = {k: v for k, v in study.items() if k != "steady"}
     doc["steady"] = {k: v for k, v in steady.items() if k not in ("profile", "positions")}
+    doc["turbulence"] = turb.serialisable(study["turbulence"])
     write_json_atomic(doc, outdir / "study.json")
     return study
+
+
+def _fatigue_curve():
+    """The base scenario's ``[tether.fatigue]`` (None: the defaults)."""
+
+    base, extra = C.base_scenario_name()
+    return load_scenario(base, extra).tether.fatigue
 
 
 def _mid(quick: bool, case) -> float:
