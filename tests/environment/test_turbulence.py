@@ -239,10 +239,10 @@ def test_analytic_jacobian_with_turbulence_equals_central_differences():
     from scenario_factory import tethered_balloon  # noqa: PLC0415
     from test_jacobian import _central, _dense  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
+    from tetherdyn.numerics.banded import band_half_width  # noqa: PLC0415
     from tetherdyn.numerics.jacobian import (  # noqa: PLC0415
         acceleration_jacobian_analytic,
         analytic_jacobian_work,
-        band_half_width,
     )
     from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
 
