@@ -97,7 +97,7 @@ def test_closed_loop_respects_the_ship_limits(windy):
     # thrust, so the realised acceleration may pass the limit by at most max |F(t) - F(t_k)| / m
     t = ds["time"].values
     vel = ds["velocity"].values[:, 0, :2]
-    c1, c2 = model.ship_props
+    c1, c2 = model.ship_props.linear, model.ship_props.quadratic
     force = ds["base_force"].values[:, :2] - (c1 + c2 * np.hypot(vel[:, 0], vel[:, 1]))[:, None] * vel
     # a sample at an update instant is recorded with the thrust held before it
     last_update = np.searchsorted(t, np.maximum(np.ceil(t - 1e-9) - 1.0, 0.0))
@@ -118,7 +118,7 @@ def test_practicality_acceleration_is_the_velocity_derivative(windy):
     mid = np.nonzero(np.isclose(t % 1.0, 0.5))[0]
     mid = mid[(mid > 0) & (mid < t.size - 1)]
     fd = (v[mid + 1] - v[mid - 1]) / (t[mid + 1] - t[mid - 1])
-    c1, c2 = model.ship_props
+    c1, c2 = model.ship_props.linear, model.ship_props.quadratic
     vel = ds["velocity"].values[mid, 0, :2]
     water = -(c1 + c2 * np.hypot(vel[:, 0], vel[:, 1])) * vel[:, 0]
     acc = (ds["base_force"].values[mid, 0] + ds["thrust"].values[mid, 0] + water) / model.node_mass[0]

@@ -25,6 +25,8 @@ from .environment.wind import WIND_POWER, WindField
 from .jacobian import analytic_jacobian_work, force_blocks
 from .physics.balloon import balloon_added_mass, fluid_inertia_mass
 from .physics.mass import mass_blocks
+from .physics.ship import dp_gain_matrix, dp_thrust_xy
+
 
 @dataclass
 class WindBand:
@@ -73,6 +75,29 @@ def wind_knots(wind: WindField) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- assembly
+def ship_matrix(ship, excess: float, sway: float) -> np.ndarray:
+    """The horizontal 2x2 matrix sway I + excess h h^T of a ship quantity (physics/ship.py)."""
+    h = np.array([ship.hx, ship.hy])
+    return sway * np.eye(2) + excess * np.outer(h, h)
+
+
+def ship_input_matrix(model) -> np.ndarray:
+    """(2, 6) force on the ship node's x, y per unit of each ship input at the model's
+    last evaluated state: thrust_x, thrust_y [N] (identity) for the thrust input; for the
+    motion input (the DP loop, physics/ship.py) d u / d(a_ref, r_ref, v_ref) =
+    (P M_s, omega^2 P M_s, 2 zeta omega P M_s) [kg, N/m, N s/m]."""
+    ship = model.ship_props
+    if not ship.dp:
+        return np.hstack([np.eye(2), np.zeros((2, 4))])
+    w = model.work
+    _, _, surge_free, sway_free = dp_thrust_xy(0.0, w.r[0, 0], w.r[0, 1], w.v[0, 0], w.v[0, 1],
+                                               ship, model.reference, model.thrust)
+    pm = np.zeros((3, 3))
+    dp_gain_matrix(ship, surge_free, sway_free, pm)
+    pm = pm[:2, :2]
+    return np.hstack([pm, ship.omega**2 * pm, 2.0 * ship.zeta * ship.omega * pm])
+
+
 def _band_to_sparse(blocks: np.ndarray, half: int) -> sp.csr_matrix:
     """(3n, 3n) sparse matrix of node blocks ``blocks[i, o]`` = block (i, i + o - half)."""
     n = blocks.shape[0]
@@ -110,6 +135,8 @@ def mass_matrix(model, inverse: bool = False) -> sp.csr_matrix:
     n = model.n_nodes
     blocks = np.zeros((n, 3, 3))
     mass_blocks(model.node_mass, w.added, w.unit, _balloon_added(model), blocks)
+    if model.is_ship:  # the surge excess of the ship's mass (physics/ship.py)
+        blocks[0, :2, :2] += ship_matrix(model.ship_props, model.ship_props.mass_surge, 0.0)
     if inverse:
         driven = model.dof < 0
         for a in range(3):
@@ -162,8 +189,7 @@ def tangent_matrices(model, q: np.ndarray, wind: WindField | None = None,
                     rho, model.balloon_props)
         full_bw[:, col] = contrib.ravel()
     full_bu = np.zeros((3 * n, n_control))
-    for col in range(n_control):
-        full_bu[col, col] = 1.0  # node 0, axes x and y
+    full_bu[:2, :n_control] = ship_input_matrix(model)[:, :n_control]  # node 0, axes x and y
     return Tangent(M=mass_matrix(model), K=K_free,
                    C=-_band_to_sparse(blk_v, 1)[free][:, free].tocsr(),
                    B_u=full_bu[free], B_w=full_bw[free], B_wdot=full_bwd[free])

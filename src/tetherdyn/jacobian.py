@@ -34,7 +34,8 @@ from .environment.atmosphere import air_density
 from .model import evaluate
 from .physics.balloon import balloon_added_mass, balloon_blocks
 from .physics.base import ship_hydrodynamic_blocks
-from .physics.mass import node_mass_inverse, node_terms
+from .physics.mass import inverse_entries, node_mass_inverse, node_terms
+from .physics.ship import dp_blocks, ship_mass_entries
 from .physics.tether import axial_blocks, bending_blocks, distributed_load_blocks
 
 
@@ -311,6 +312,11 @@ def force_blocks(t, y, args, reach, work):
     if args.is_ship:
         ship_hydrodynamic_blocks(v[0, 0], v[0, 1], args.ship, hh)
         _add_block(blk_v, 0, 1, 1.0, hh)
+        if args.ship.dp:  # the DP loop's thrust (physics/ship.py)
+            dp_blocks(t, r[0, 0], r[0, 1], v[0, 0], v[0, 1], args.ship, args.reference,
+                      args.thrust, g, hh)
+            _add_block(blk_q, 0, R, 1.0, g)
+            _add_block(blk_v, 0, 1, 1.0, hh)
 
 
 @njit(cache=True)
@@ -339,8 +345,14 @@ def acceleration_jacobian_analytic(t, y, args, dof, reach, bw, work):
             continue
         m, extra, lo, e0, e1, e2, hi, h0, h1, h2 = node_terms(i, node_mass, added, unit,
                                                               balloon_added)
-        node_mass_inverse(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, i0 >= 0, i1 >= 0, i2 >= 0,
-                          minv)
+        if args.is_ship and i == 0:
+            m00, m01, m02, m11, m12, m22 = ship_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1,
+                                                             h2, i0 >= 0, i1 >= 0, i2 >= 0,
+                                                             args.ship)
+            inverse_entries(m00, m01, m02, m11, m12, m22, i0 >= 0, i1 >= 0, i2 >= 0, minv)
+        else:
+            node_mass_inverse(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, i0 >= 0, i1 >= 0,
+                              i2 >= 0, minv)
         for which in range(2):
             half = reach if which == 0 else 1
             blk = blk_q if which == 0 else blk_v

@@ -383,17 +383,25 @@ def _numerical(model, y0, wind, bands, n_control, outputs, sparse=True) -> _Seco
                            for b in bands]) if bands else np.zeros((nd, 0))
     b_wd = np.column_stack([_richardson(lambda a: acc(_perturbed_wind(wind, b, a, True)), h)
                             for b in bands]) if bands else np.zeros((nd, 0))
-    thrust0 = model.thrust.copy()
+    thrust0, reference0 = model.thrust.copy(), model.reference.copy()
     force = REL_STEP * model.tether.mass_per_length * model.tether.length * model.gravity
+    # the ship's inputs (closed_form.ship_input_matrix): thrust_x, thrust_y, or the DP
+    # reference's a, r, v (entries of model.reference) with steps of ~`force` in thrust
+    dp = model.is_ship and model.ship_props.dp
+    inputs = ([(model.reference, i, force / model.ship_props.mass / scale) for i, scale in
+               ((5, 1.0), (6, 1.0), (1, model.ship_props.omega**2), (2, model.ship_props.omega**2),
+                (3, 2.0 * model.ship_props.zeta * model.ship_props.omega),
+                (4, 2.0 * model.ship_props.zeta * model.ship_props.omega))] if dp else
+              [(model.thrust, axis, force) for axis in range(n_control)])
 
-    def acc_thrust(axis, value):
-        model.thrust[:] = thrust0
-        model.thrust[axis] += value
+    def acc_input(array, i, value):
+        model.thrust[:], model.reference[:] = thrust0, reference0
+        array[i] += value
         return acc(wind)
 
-    b_u = np.column_stack([_richardson(lambda a: acc_thrust(axis, a), force)
-                           for axis in range(n_control)]) if n_control else np.zeros((nd, 0))
-    model.thrust[:] = thrust0
+    b_u = np.column_stack([_richardson(lambda a: acc_input(array, i, a), step)
+                           for array, i, step in inputs]) if inputs else np.zeros((nd, 0))
+    model.thrust[:], model.reference[:] = thrust0, reference0
 
     def out_values(dy):
         model.rhs_into(0.0, y0 + dy, out, wind)
@@ -438,7 +446,38 @@ def _dense(x) -> np.ndarray:
 
 def _state_space(model, so: _SecondOrder, n_control: int):
     """A, B, C, D from the second-order matrices (module docstring); the model must
-    have been evaluated at the equilibrium (for M^-1)."""
+    have been evaluated at the equilibrium (for M^-1). A ship with the motion input gets
+    its DP reference as four more states (:func:`_with_reference`)."""
+    if model.is_ship and model.ship_props.dp:
+        return _with_reference(_state_space_q(model, so, so.B_u.shape[1]), model.n_dof)
+    return _state_space_q(model, so, n_control)
+
+
+REFERENCE_STATES = ["ship_ref.x", "ship_ref.y", "ship_ref.vx", "ship_ref.vy"]
+
+
+def _with_reference(abcd, nd: int):
+    """The motion input's state space: x = [dq, dq', dr_ref, dv_ref], input the reference
+    acceleration a (r_ref' = v_ref, v_ref' = a), from the model over (dq, dq') whose six
+    ship inputs are (a, r_ref, v_ref) (:func:`tetherdyn.closed_form.ship_input_matrix`)."""
+    A, B, C, D = abcd
+    n = 2 * nd
+    n_w = B.shape[1] - 6
+    Aa = np.zeros((n + 4, n + 4))
+    Aa[:n, :n] = A
+    Aa[:n, n:] = B[:, 2:6]
+    Aa[n:n + 2, n + 2:] = np.eye(2)
+    Ba = np.zeros((n + 4, 2 + n_w))
+    Ba[:n, :2] = B[:, :2]
+    Ba[n + 2:, :2] = np.eye(2)
+    Ba[:n, 2:] = B[:, 6:]
+    Ca = np.hstack([C, np.zeros((C.shape[0], 4))])
+    Da = np.hstack([D[:, :2], D[:, 6:]])
+    return Aa, Ba, Ca, Da
+
+
+def _state_space_q(model, so: _SecondOrder, n_control: int):
+    """A, B, C, D over (dq, dq') with ``n_control`` columns of B_u."""
     nd = model.n_dof
     minv = mass_matrix(model, inverse=True)
     e = _dense(minv @ so.B_wdot)  # (nd, n_w)
@@ -495,7 +534,11 @@ def linearize(source, method: str = "auto", *, steady=None, sparse: bool = True)
     t_steady = time.perf_counter() - t_start
     wind = model.wind_field.without_gusts()
     n_control = 2 if model.is_ship else 0
+    dp = model.is_ship and model.ship_props.dp
     model.thrust[:] = st.thrust
+    if dp:  # the DP reference at the equilibrium: the ship's own station, at rest
+        model.reference[:] = 0.0
+        model.reference[1:3] = st.state[model.dof[0, :2]]
     y0 = st.state
     model.rhs_into(0.0, y0, np.empty_like(y0), wind)
     outputs = _output_set(model)
@@ -503,20 +546,23 @@ def linearize(source, method: str = "auto", *, steady=None, sparse: bool = True)
     bands = wind_bands(float(model.work.r[-1, 2]))
     t0 = time.perf_counter()
     if method == "numerical":
-        so = _numerical(model, y0, wind, bands, n_control, outputs, sparse)
+        so = _numerical(model, y0, wind, bands, 6 if dp else n_control, outputs, sparse)
     else:
-        so = _closed_form(model, y0, wind, bands, n_control, outputs)
+        so = _closed_form(model, y0, wind, bands, 6 if dp else n_control, outputs)
     model.rhs_into(0.0, y0, np.empty_like(y0), wind)
     A, B, C, D = _state_space(model, so, n_control)
     t_route = time.perf_counter() - t0
-    controls = ["thrust_x", "thrust_y"][:n_control]
+    controls = (["accel_x", "accel_y"] if dp else ["thrust_x", "thrust_y"])[:n_control]
+    u0 = np.zeros(2) if dp else st.thrust[:n_control].copy()
     return LinearModel(
-        A=A, B=B, C=C, D=D, state_names=model.state_names(),
+        A=A, B=B, C=C, D=D, state_names=model.state_names() + (REFERENCE_STATES if dp else []),
         input_names=controls + [b.name for b in bands], output_names=outputs.names,
-        n_control=n_control, x0=y0.copy(), y0=out0, M=_dense(so.M), C_damping=_dense(so.C),
-        K=_dense(so.K), B_u=so.B_u, B_w=so.B_w,
-        B_wdot=so.B_wdot, scenario_name=model.scenario.name, u0=st.thrust[:n_control].copy(),
-        input_units=["N"] * n_control + ["m/s"] * len(bands), output_units=outputs.units,
+        n_control=n_control, x0=np.concatenate([y0, model.reference[1:5]]) if dp else y0.copy(),
+        y0=out0, M=_dense(so.M), C_damping=_dense(so.C),
+        K=_dense(so.K), B_u=so.B_u[:, :n_control], B_w=so.B_w,
+        B_wdot=so.B_wdot, scenario_name=model.scenario.name, u0=u0,
+        input_units=["m/s^2" if dp else "N"] * n_control + ["m/s"] * len(bands),
+        output_units=outputs.units,
         wind_bands=[(b.name, b.axis, b.z_lo, b.z_hi) for b in bands], method=method,
         warnings=_kink_warnings(model, wind),
         info={"route_time_s": t_route, "steady_time_s": t_steady,

@@ -31,6 +31,7 @@ from .physics.base import (MOTION_HARMONIC, MOTION_STATIC, MOTION_TABLE, N_MOTIO
 from .physics.mass import node_acceleration, node_terms
 from .physics.records import (Air, BalloonParams, KernelArgs, Nodes, ShipParams, TetherParams,
                               Work)
+from .physics.ship import N_REFERENCE, dp_thrust_xy, ship_node_acceleration
 from .physics.tether import axial_forces, bending_forces, distributed_loads, element_geometry
 from .scenarios.schema import BaseKind, Scenario, TopKind
 from .scenarios.schema import TetherModel as TetherKind
@@ -94,15 +95,25 @@ def evaluate(t, y, args, dydt):
         if i0 < 0 and i1 < 0 and i2 < 0:
             continue
         f0, f1, f2 = force[i, 0], force[i, 1], force[i, 2]
-        if args.is_ship and i == 0:
-            hx, hy = ship_hydrodynamic_xy(v[0, 0], v[0, 1], args.ship)
-            f0 = f0 + hx + thrust[0]
-            f1 = f1 + hy + thrust[1]
+        ship_node = args.is_ship and i == 0
+        if ship_node:
+            ship = args.ship
+            hx, hy = ship_hydrodynamic_xy(v[0, 0], v[0, 1], ship)
+            ux, uy = thrust[0], thrust[1]
+            if ship.dp:
+                ux, uy, _, _ = dp_thrust_xy(t, r[0, 0], r[0, 1], v[0, 0], v[0, 1], ship,
+                                            args.reference, thrust)
+            f0 = f0 + hx + ux
+            f1 = f1 + hy + uy
             f2 = f2 + thrust[2]
         m, extra, lo, e0, e1, e2, hi, h0, h1, h2 = node_terms(i, nodes.mass, added, unit,
                                                               balloon_added)
-        a0, a1, a2 = node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1, f2,
-                                       i0 >= 0, i1 >= 0, i2 >= 0)
+        if ship_node and args.ship.mass_surge != 0.0:
+            a0, a1, a2 = ship_node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1,
+                                                f2, i0 >= 0, i1 >= 0, i2 >= 0, args.ship)
+        else:
+            a0, a1, a2 = node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1, f2,
+                                           i0 >= 0, i1 >= 0, i2 >= 0)
         if i0 >= 0:
             dydt[i0] = y[n_dof + i0]
             dydt[n_dof + i0] = a0
@@ -169,6 +180,7 @@ class TetherModel:
     balloon_props: BalloonParams  # all zero without a balloon
     ship_props: ShipParams  # zero unless the base is a ship
     thrust: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    reference: np.ndarray = field(default_factory=lambda: np.zeros(N_REFERENCE))  # DP reference
     work: Workspace = None  # type: ignore[assignment]
 
     def __post_init__(self):
@@ -225,7 +237,7 @@ class TetherModel:
             has_balloon=bool(self.has_balloon), balloon=self.balloon_props,
             is_ship=bool(self.is_ship), ship=self.ship_props,
             air=Air(self.atmosphere.params, wind_field.spec, wind_field.table, wind_field.gusts),
-            thrust=self.thrust,
+            thrust=self.thrust, reference=self.reference,
             work=Work(w.r, w.v, w.force, w.length, w.unit, w.tension, w.moment, w.wind, w.added,
                       w.balloon_wind, w.dwdt))
 
@@ -430,9 +442,10 @@ def build_model(scenario: Scenario, wind_field: WindField | None = None):
                                        float(bp.added_mass_coefficient), bool(bp.fluid_inertia),
                                        float(g))
     ship_props = ShipParams(0.0, 0.0)
+    reference = np.zeros(N_REFERENCE)
     if base.kind is BaseKind.ship:
-        ship_props = ShipParams(float(base.ship.linear_damping),
-                                 float(base.ship.quadratic_damping))
+        ship_props = ship_params(base.ship)
+        reference[1:3] = base.position[:2]  # the DP holds the ship where it starts
 
     return TetherModel(
         scenario=scenario, tether=tp, balloon=bp, atmosphere=atmosphere, wind_field=wind_field,
@@ -441,4 +454,20 @@ def build_model(scenario: Scenario, wind_field: WindField | None = None):
         kin_source=np.array([m[1] for m in kin], dtype=np.int64),
         kin_offset=np.array([m[2] for m in kin], dtype=float).reshape(-1, 3),
         motion=motion, motion_table=motion_table, l0=l0, k=k, c=c, kb=kb,
-        balloon_props=balloon_props, ship_props=ship_props)
+        balloon_props=balloon_props, ship_props=ship_props, reference=reference)
+
+
+def ship_params(ship) -> ShipParams:
+    """The kernel record of a scenario's ``base.ship`` (:mod:`tetherdyn.physics.ship`)."""
+    heading = math.radians(ship.heading_deg)
+    rigid = float(ship.mass + ship.added_mass)
+    dp = ship.input.value == "motion"
+    return ShipParams(
+        linear=float(ship.linear_damping), quadratic=float(ship.quadratic_damping),
+        hx=math.cos(heading), hy=math.sin(heading),
+        linear_surge=float(ship.surge("linear_damping") - ship.linear_damping),
+        quadratic_surge=float(ship.surge("quadratic_damping") - ship.quadratic_damping),
+        mass_surge=float(ship.surge("added_mass") - ship.added_mass), dp=dp, mass=rigid,
+        omega=float(ship.dp.natural_frequency) if dp else 0.0,
+        zeta=float(ship.dp.damping_ratio) if dp else 0.0,
+        max_surge=float(ship.surge("max_thrust")), max_sway=float(ship.max_thrust))

@@ -117,7 +117,9 @@ def cmd_control(args: argparse.Namespace) -> int:
         from tetherdyn.control.tradeoff import tradeoff_table
 
         phase("weight trade-off")
-        report["tradeoff"] = tradeoff_table(lm, weights, max_thrust=scenario.base.ship.max_thrust,
+        from tetherdyn.control.lqr import input_allowance
+
+        report["tradeoff"] = tradeoff_table(lm, weights, max_thrust=input_allowance(scenario.base.ship),
                                             interval=control.interval)
     if args.plots:
         from tetherdyn.plotting_control import plot_frequency_responses, plot_poles, plot_tradeoff

@@ -21,7 +21,8 @@ limits by :func:`practicality`) may pass them by up to max |F(t) - F(t_k)| / m.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -32,45 +33,99 @@ AXES = "xyz"
 
 @dataclass(frozen=True)
 class ShipLimits:
-    """Limits per horizontal axis: thrust [N], speed [m/s], acceleration [m/s^2]."""
+    """Limits per body axis (surge, sway): thrust [N] per thruster group, speed [m/s],
+    acceleration [m/s^2]; ``heading`` [rad] turns the world x, y into the body axes."""
 
-    max_thrust: float
+    max_thrust: float  # sway group (and surge unless surge_max_thrust)
     max_speed: float
     max_acceleration: float
+    surge_max_thrust: float | None = None
+    heading: float = 0.0
 
     @classmethod
     def from_scenario(cls, scenario) -> "ShipLimits":
         ship = scenario.base.ship
-        return cls(ship.max_thrust, ship.max_speed, ship.max_acceleration)
+        return cls(ship.max_thrust, ship.max_speed, ship.max_acceleration,
+                   ship.surge("max_thrust"), math.radians(ship.heading_deg))
+
+    @property
+    def thrust_limits(self) -> np.ndarray:
+        """(surge, sway) thrust limits [N]."""
+        return np.array([self.max_thrust if self.surge_max_thrust is None else self.surge_max_thrust,
+                         self.max_thrust])
+
+    def to_body(self, xy: np.ndarray) -> np.ndarray:
+        """World (x, y) components (..., 2) into body (surge, sway) ones (exact at heading 0)."""
+        if self.heading == 0.0:
+            return np.asarray(xy, float)
+        c, s = math.cos(self.heading), math.sin(self.heading)
+        return np.stack([c * xy[..., 0] + s * xy[..., 1], -s * xy[..., 0] + c * xy[..., 1]], -1)
+
+    def to_world(self, body: np.ndarray) -> np.ndarray:
+        """Body (surge, sway) components into world (x, y) ones."""
+        if self.heading == 0.0:
+            return np.asarray(body, float)
+        c, s = math.cos(self.heading), math.sin(self.heading)
+        return np.stack([c * body[..., 0] - s * body[..., 1], s * body[..., 0] + c * body[..., 1]], -1)
+
+
+def ship_water_force(model, velocity: np.ndarray) -> np.ndarray:
+    """The water's resistance [N] (..., 2) on the ship at horizontal velocities (..., 2)
+    [m/s], vectorised: -(c1 + c2 |v|) v - (dc1 + dc2 |v|) (h . v) h, as
+    :func:`tetherdyn.physics.base.ship_hydrodynamic_xy` (tested against it)."""
+    sh = model.ship_props
+    v = np.asarray(velocity, float)
+    speed = np.hypot(v[..., 0], v[..., 1])[..., None]
+    out = -(sh.linear + sh.quadratic * speed) * v
+    if sh.linear_surge != 0.0 or sh.quadratic_surge != 0.0:
+        h = np.array([sh.hx, sh.hy])
+        out -= (sh.linear_surge + sh.quadratic_surge * speed) * (v @ h)[..., None] * h
+    return out
+
+
+def ship_body_mass(model) -> np.ndarray:
+    """The ship node's mass along (surge, sway) [kg] (tether share included)."""
+    m = float(model.node_mass[0])
+    return np.array([m + model.ship_props.mass_surge, m])
 
 
 def ship_external_force(model, t: float, y: np.ndarray) -> np.ndarray:
     """Force [N] on the ship node at state y besides the thrust: tether pull, loads on the
-    node's half element and the water's resistance -(c1 + c2 |v_h|) v_h."""
+    node's half element and the water's resistance (:func:`ship_water_force`)."""
     model.nodes(t, y)
     force = model.work.force[0].copy()
-    v = model.work.v[0]
-    c1, c2 = model.ship_props
-    force[:2] -= (c1 + c2 * np.hypot(v[0], v[1])) * v[:2]
+    force[:2] += ship_water_force(model, model.work.v[0, :2])
     return force
 
 
-def limited_thrust(command: np.ndarray, force: np.ndarray, velocity: np.ndarray, mass: float,
-                   limits: ShipLimits, interval: float) -> tuple[np.ndarray, np.ndarray]:
-    """Thrust [N] (2,) nearest to ``command`` within the ship's limits, and which axes were cut.
-
-    ``force`` [N] (2,) is the external horizontal force, ``velocity`` [m/s] (2,) the ship's,
-    ``mass`` [kg] the ship node's mass; see the module docstring for the rule.
-    """
+def acceleration_bounds(velocity: np.ndarray, limits: ShipLimits,
+                        interval: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds [m/s^2] on the acceleration over the coming interval: |a| <= max_acceleration
+    and |v + a interval| <= max_speed, per component of ``velocity`` [m/s] (the speed
+    bound's interval clipped into the acceleration bound's: their intersection, or, with
+    the speed far beyond its limit, the acceleration bound nearest to it)."""
     a_max = limits.max_acceleration
-    # the speed bound's interval clipped into the acceleration bound's: their intersection,
-    # or (speed far beyond its limit) the acceleration bound nearest to it
     a_lo = np.clip((-limits.max_speed - velocity) / interval, -a_max, a_max)
     a_hi = np.clip((limits.max_speed - velocity) / interval, -a_max, a_max)
-    u_lo = np.clip(mass * a_lo - force, -limits.max_thrust, limits.max_thrust)
-    u_hi = np.clip(mass * a_hi - force, -limits.max_thrust, limits.max_thrust)
-    u = np.clip(command, u_lo, u_hi)
-    return u, u != command
+    return a_lo, a_hi
+
+
+def limited_thrust(command: np.ndarray, force: np.ndarray, velocity: np.ndarray, mass,
+                   limits: ShipLimits, interval: float) -> tuple[np.ndarray, np.ndarray]:
+    """Thrust [N] (2,) nearest to ``command`` within the ship's limits, and which body axes
+    were cut.
+
+    ``command``, ``force`` [N] (2,) (the external horizontal force) and ``velocity`` [m/s]
+    (2,) are world x, y; ``mass`` [kg] the ship node's mass along (surge, sway) (or one
+    value); the limits hold per body axis (see the module docstring for the rule).
+    """
+    command_b, force_b = limits.to_body(command), limits.to_body(force)
+    a_lo, a_hi = acceleration_bounds(limits.to_body(velocity), limits, interval)
+    t_max = limits.thrust_limits
+    u_lo = np.clip(mass * a_lo - force_b, -t_max, t_max)
+    u_hi = np.clip(mass * a_hi - force_b, -t_max, t_max)
+    u = np.clip(command_b, u_lo, u_hi)
+    return limits.to_world(u), u != command_b
 
 
 @dataclass
@@ -103,16 +158,18 @@ class LqrController:
         command[self.axes] += du
         force = ship_external_force(self.model, t, y)
         velocity = self.model.work.v[0, :2]
-        mass = float(self.model.node_mass[0])
+        mass = ship_body_mass(self.model)
         applied = command.copy()
-        limits = self.limits if self.limit_motion else ShipLimits(self.limits.max_thrust, np.inf, np.inf)
+        limits = self.limits if self.limit_motion else replace(self.limits, max_speed=np.inf,
+                                                                max_acceleration=np.inf)
         applied[:2], cut = limited_thrust(command[:2], force[:2], velocity, mass, limits, self.interval)
         self.log["time"].append(t)
         self.log["command"].append(command)
         self.log["thrust"].append(applied)
         self.log["limited"].append(cut)
         self.log["velocity"].append(velocity.copy())
-        self.log["acceleration"].append((force[:2] + applied[:2]) / mass)  # at the update
+        self.log["acceleration"].append(  # at the update
+            limits.to_world(limits.to_body(force[:2] + applied[:2]) / mass))
         return applied
 
     def summary(self, dataset) -> dict:
@@ -146,6 +203,15 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     plant: the nominal gain about the plant's own equilibrium); ``open_loop`` zeroes the
     gain (the steady thrust held).
     """
+    from .motion import REFERENCE_STATES, is_motion, motion_controller  # noqa: PLC0415
+
+    if is_motion(design):  # the DP reference's acceleration (control/motion.py)
+        n = len(design.state_names) - len(REFERENCE_STATES)
+        state = np.asarray(design.x0 if x0 is None else x0, float)
+        return motion_controller(design, model, limits, interval,
+                                 state_map(design.state_names[:n], model), state,
+                                 model.thrust.copy() if u0 is None else np.asarray(u0, float),
+                                 open_loop)
     index = state_map(design.state_names, model)
     K = np.zeros((design.K.shape[0], len(index)))
     if not open_loop:
@@ -158,20 +224,23 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
                          interval=interval, limit_motion=not open_loop)
 
 
-def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
+def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits,
+                 thrust: np.ndarray | None = None) -> dict:
     """The ship's peak displacement, speed, acceleration and thrust in a run, vs its limits.
 
     Displacement from the steady position (state x0) [m], speed [m/s], acceleration from
     the force balance a = (tether force + thrust + water resistance) / m at each output
-    sample [m/s^2], thrust [N]; per horizontal axis and as horizontal magnitudes.
+    sample [m/s^2] (m per body axis), thrust [N] (``thrust`` (n, 2) world x, y, default
+    the run's recorded thrust); per horizontal axis and as horizontal magnitudes; the
+    fractions of the limits per body axis.
     """
     r0 = model.nodes(0.0, x0)[0][0]
     pos = dataset["position"].values[:, 0, :2] - r0[:2]
     vel = dataset["velocity"].values[:, 0, :2]
-    thrust = dataset["thrust"].values[:, :2]
-    c1, c2 = model.ship_props
-    water = -(c1 + c2 * np.hypot(vel[:, 0], vel[:, 1]))[:, None] * vel
-    acc = (dataset["base_force"].values[:, :2] + thrust + water) / float(model.node_mass[0])
+    thrust = dataset["thrust"].values[:, :2] if thrust is None else thrust
+    water = ship_water_force(model, vel)
+    acc = limits.to_world(limits.to_body(dataset["base_force"].values[:, :2] + thrust + water)
+                          / ship_body_mass(model))
     out: dict = {}
     for label, values in (("displacement_m", pos), ("speed_m_s", vel),
                           ("acceleration_m_s2", acc), ("thrust_N", thrust)):
@@ -181,10 +250,12 @@ def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
     out["ship_max_thrust_N"] = limits.max_thrust
     out["ship_max_speed_m_s"] = limits.max_speed
     out["ship_max_acceleration_m_s2"] = limits.max_acceleration
-    out["ship_thrust_fraction"] = max(out["ship_peak_thrust_N_x"], out["ship_peak_thrust_N_y"]) / limits.max_thrust
-    out["ship_speed_fraction"] = max(out["ship_peak_speed_m_s_x"], out["ship_peak_speed_m_s_y"]) / limits.max_speed
-    out["ship_acceleration_fraction"] = max(out["ship_peak_acceleration_m_s2_x"],
-                                            out["ship_peak_acceleration_m_s2_y"]) / limits.max_acceleration
+    def fraction(values, limit):
+        return float(np.max(np.abs(limits.to_body(values)).max(axis=0) / limit))
+
+    out["ship_thrust_fraction"] = fraction(thrust, limits.thrust_limits)
+    out["ship_speed_fraction"] = fraction(vel, limits.max_speed)
+    out["ship_acceleration_fraction"] = fraction(acc, limits.max_acceleration)
     return out
 
 
@@ -217,8 +288,15 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
 
 def set_point(design, model, steady) -> tuple[np.ndarray, np.ndarray]:
     """(x0 in the design's state order, u0 per control input [N]) of a model's steady state."""
+    from .motion import REFERENCE_STATES, is_motion  # noqa: PLC0415
+
     if not steady.converged:
         raise ScenarioError(f"no steady state to control about: {steady.message}")
+    if is_motion(design):  # x0 with the station as the reference; u0 the bias thrust (3,)
+        n = len(design.state_names) - len(REFERENCE_STATES)
+        x0 = steady.state[state_map(design.state_names[:n], model)]
+        station = steady.state[model.dof[0, :2]]
+        return np.concatenate([x0, station, [0.0, 0.0]]), steady.thrust.copy()
     x0 = steady.state[state_map(design.state_names, model)]
     u0 = np.array([steady.thrust[AXES.index(n.rsplit("_", 1)[-1])] for n in design.control_names])
     return x0, u0

@@ -145,7 +145,8 @@ def bryson_weights(lm, weights: ControlWeights, max_thrust: float | None
 
     names = [n for n in COST_TERMS if available(n)]
     wz = np.array([1.0 / getattr(weights, COST_TERMS[n][0]) ** 2 for n in names])
-    u_max = weights.thrust if weights.thrust is not None else max_thrust
+    thrust_input = list(getattr(lm, "input_units", ["N"]))[:1] in (["N"], [])
+    u_max = weights.thrust if weights.thrust is not None and thrust_input else max_thrust
     if u_max is None:
         raise ScenarioError("the thrust weight needs control.weights.thrust or the ship's max_thrust")
     ru = np.full(lm.n_control, weights.effort / u_max**2)
@@ -279,8 +280,17 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
     linear_model = linear_model or linear_model_of(scenario)
     if weights is None and scenario.control is not None:
         weights = scenario.control.weights
-    design = design_lqr(linear_model, weights, max_thrust=scenario.base.ship.max_thrust)
+    design = design_lqr(linear_model, weights, max_thrust=input_allowance(scenario.base.ship))
     return linear_model, design
+
+
+def input_allowance(ship) -> float:
+    """Bryson's allowance per control input of a ``base.ship``: max_thrust [N] (the
+    smaller thruster group) for the thrust input, max_acceleration [m/s^2] for the motion
+    input (``control.weights.thrust`` applies to the thrust input only)."""
+    if ship.input.value == "motion":
+        return float(ship.max_acceleration)
+    return float(min(ship.max_thrust, ship.surge("max_thrust")))
 
 
 def linear_model_of(scenario):

@@ -61,6 +61,11 @@ def reductions(open_loop: dict, closed_loop: dict) -> dict:
             if open_loop[key] > floor else None for key in open_loop}
 
 
+def n_dof(lm) -> int:
+    """The linear model's coordinates (its states are dq, dq', then any ship reference)."""
+    return sum(1 for name in lm.state_names if name.startswith("node") and ".v" not in name)
+
+
 @dataclass
 class SampledPlant:
     """x_{k+1} = Phi x_k + Gamma_u u_k + Gamma_w w_k (zero-order hold over ``dt`` s)."""
@@ -98,11 +103,11 @@ def linear_gust_response(lm, K: np.ndarray, case: str, plant: SampledPlant,
     :mod:`tetherdyn.linearize`).
     """
     nc = lm.n_control
-    nd = len(lm.state_names) // 2
+    nd = n_dof(lm)
     j = list(lm.input_names).index(CHANNEL[case])
     gw = plant.Gamma_w[:, j - nc]
     measure = np.zeros(len(lm.state_names))
-    measure[nd:] = np.asarray(lm.B, float)[:nd, j]  # M^-1 B_wdot column
+    measure[nd:2 * nd] = np.asarray(lm.B, float)[:nd, j]  # M^-1 B_wdot column
     C = np.asarray(lm.C, float)
     Dw = np.asarray(lm.D, float)[:, j]
     rows = {name: i for i, name in enumerate(lm.output_names)}
@@ -152,12 +157,12 @@ def disturbance_system(lm, K: np.ndarray, channels: list[str], outputs: list[str
     from .lqr import cost_matrices  # noqa: PLC0415
 
     nc = lm.n_control
-    nd = len(lm.state_names) // 2
+    nd = n_dof(lm)
     cols = [list(lm.input_names).index(c) for c in channels]
     B = np.asarray(lm.B, float)
     Bu, Bw = B[:, :nc], B[:, cols]
     E = np.zeros_like(Bw)
-    E[nd:] = B[:nd, cols]
+    E[nd:2 * nd] = B[:nd, cols]
     cz, _ = cost_matrices(lm, outputs)
     dz = np.zeros((len(outputs), len(cols)))
     for i, name in enumerate(outputs):  # feedthrough of the wind (outputs over dq')

@@ -53,17 +53,26 @@ def base_motion_xyz(t, motion, table):
 @njit(cache=True, inline="always")
 def ship_hydrodynamic_xy(vx, vy, ship):
     """The water's resistance ``(f_x, f_y)`` [N] on a surface vessel moving at (vx, vy) [m/s]:
-    -(c1 + c2 |v_h|) v_h, ``ship`` a :class:`~tetherdyn.physics.records.ShipParams` (the
-    vertical is carried by the hull and not modelled)."""
+    -(c1 + c2 |v_h|) v_h - (dc1 + dc2 |v_h|) (h . v_h) h, with the sway coefficients c1, c2,
+    the surge excess dc1, dc2 along the surge axis h (each body axis resists with its own
+    c1 + c2 |v_h|); ``ship`` a :class:`~tetherdyn.physics.records.ShipParams` (the vertical
+    is carried by the hull and not modelled)."""
     speed = math.sqrt(vx * vx + vy * vy)
     k = ship.linear + ship.quadratic * speed
-    return -k * vx, -k * vy
+    fx, fy = -k * vx, -k * vy
+    dk = ship.linear_surge + ship.quadratic_surge * speed
+    if dk != 0.0:
+        p = dk * (ship.hx * vx + ship.hy * vy)
+        fx -= p * ship.hx
+        fy -= p * ship.hy
+    return fx, fy
 
 
 @njit(cache=True, inline="always")
 def ship_hydrodynamic_blocks(vx, vy, ship, dv):
     """d f / d v_h of :func:`ship_hydrodynamic_xy` [N s/m] into ``dv`` (3x3, z row and
-    column zero): -(c1 + c2 |v|) I - c2 v v^T / |v| (the second term 0 at rest)."""
+    column zero): -(c1 + c2 |v|) I - c2 v v^T / |v| - (dc1 + dc2 |v|) h h^T
+    - dc2 (h . v) h v^T / |v| (the |v| terms 0 at rest)."""
     speed = math.sqrt(vx * vx + vy * vy)
     kw = ship.linear + ship.quadratic * speed
     c2 = ship.quadratic / speed if speed > 0.0 else 0.0
@@ -74,3 +83,12 @@ def ship_hydrodynamic_blocks(vx, vy, ship, dv):
     dv[1, 1] = -(kw + c2 * vy * vy)
     dv[0, 1] = -(c2 * vx * vy)
     dv[1, 0] = -(c2 * vx * vy)
+    dk = ship.linear_surge + ship.quadratic_surge * speed
+    if dk != 0.0 or ship.quadratic_surge != 0.0:
+        hx, hy = ship.hx, ship.hy
+        d2 = ship.quadratic_surge * (hx * vx + hy * vy) / speed if speed > 0.0 else 0.0
+        h = (hx, hy)
+        v = (vx, vy)
+        for a in range(2):
+            for b in range(2):
+                dv[a, b] -= dk * h[a] * h[b] + d2 * h[a] * v[b]

@@ -39,16 +39,22 @@ def node_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2
 
 
 @njit(cache=True, inline="always")
-def node_mass_cofactors(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2):
-    """Cofactors and determinant of :func:`node_mass_entries`: (c00, c01, c02, c11, c12,
-    c22, det); the inverse is the symmetric cofactor matrix over det (Cramer's rule)."""
-    m00, m01, m02, m11, m12, m22 = node_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1, h2,
-                                                     act0, act1, act2)
+def mass_cofactors(m00, m01, m02, m11, m12, m22):
+    """Cofactors and determinant of the symmetric 3x3 matrix with these entries [kg]:
+    (c00, c01, c02, c11, c12, c22, det); its inverse is the cofactor matrix over det."""
     c00 = m11 * m22 - m12 * m12
     c01 = m12 * m02 - m01 * m22
     c02 = m01 * m12 - m11 * m02
     det = m00 * c00 + m01 * c01 + m02 * c02
     return c00, c01, c02, m00 * m22 - m02 * m02, m01 * m02 - m00 * m12, m00 * m11 - m01 * m01, det
+
+
+@njit(cache=True, inline="always")
+def node_mass_cofactors(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2):
+    """Cofactors and determinant of :func:`node_mass_entries` (:func:`mass_cofactors`)."""
+    m00, m01, m02, m11, m12, m22 = node_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1, h2,
+                                                     act0, act1, act2)
+    return mass_cofactors(m00, m01, m02, m11, m12, m22)
 
 
 @njit(cache=True, inline="always")
@@ -68,8 +74,19 @@ def node_terms(i, node_mass, added, unit, top_extra):
 
 
 @njit(cache=True, inline="always")
+def solve_entries(m00, m01, m02, m11, m12, m22, f0, f1, f2):
+    """The accelerations (a0, a1, a2) [m/s^2] of the symmetric mass matrix with these
+    entries [kg] under the force f [N] (Cramer's rule)."""
+    c00, c01, c02, c11, c12, c22, det = mass_cofactors(m00, m01, m02, m11, m12, m22)
+    inv = 1.0 / det
+    return ((c00 * f0 + c01 * f1 + c02 * f2) * inv,
+            (c01 * f0 + c11 * f1 + c12 * f2) * inv,
+            (c02 * f0 + c12 * f1 + c22 * f2) * inv)
+
+
+@njit(cache=True, inline="always")
 def node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1, f2, act0, act1, act2):
-    """Solve the node's mass matrix (:func:`node_mass_cofactors`) for the accelerations
+    """Solve the node's mass matrix (:func:`node_mass_entries`) for the accelerations
     (a0, a1, a2) [m/s^2] under the force f [N] (zero on driven axes); f/m directly when
     there is no added mass."""
     if not act0:
@@ -81,20 +98,16 @@ def node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1, f2, act0
     if lo == 0.0 and hi == 0.0:
         mm = m + extra
         return f0 / mm, f1 / mm, f2 / mm
-    c00, c01, c02, c11, c12, c22, det = node_mass_cofactors(m, extra, lo, e0, e1, e2, hi, h0, h1,
-                                                           h2, act0, act1, act2)
-    inv = 1.0 / det
-    return ((c00 * f0 + c01 * f1 + c02 * f2) * inv,
-            (c01 * f0 + c11 * f1 + c12 * f2) * inv,
-            (c02 * f0 + c12 * f1 + c22 * f2) * inv)
+    m00, m01, m02, m11, m12, m22 = node_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1, h2,
+                                                     act0, act1, act2)
+    return solve_entries(m00, m01, m02, m11, m12, m22, f0, f1, f2)
 
 
 @njit(cache=True, inline="always")
-def node_mass_inverse(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2, out):
-    """M^-1 [1/kg] of :func:`node_mass_entries` into ``out`` (3x3); the rows and columns
-    of driven axes are zero (no force acts through them)."""
-    c00, c01, c02, c11, c12, c22, det = node_mass_cofactors(
-        m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2)
+def inverse_entries(m00, m01, m02, m11, m12, m22, act0, act1, act2, out):
+    """The inverse [1/kg] of the symmetric mass matrix with these entries into ``out``
+    (3x3); the rows and columns of driven axes are zero (no force acts through them)."""
+    c00, c01, c02, c11, c12, c22, det = mass_cofactors(m00, m01, m02, m11, m12, m22)
     inv = 1.0 / det
     out[0, 0], out[0, 1], out[0, 2] = c00 * inv, c01 * inv, c02 * inv
     out[1, 0], out[1, 1], out[1, 2] = c01 * inv, c11 * inv, c12 * inv
@@ -105,6 +118,14 @@ def node_mass_inverse(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2
             for q in range(3):
                 out[q, a] = 0.0
                 out[a, q] = 0.0
+
+
+@njit(cache=True, inline="always")
+def node_mass_inverse(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, act0, act1, act2, out):
+    """M^-1 [1/kg] of :func:`node_mass_entries` into ``out`` (:func:`inverse_entries`)."""
+    m00, m01, m02, m11, m12, m22 = node_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1, h2,
+                                                     act0, act1, act2)
+    inverse_entries(m00, m01, m02, m11, m12, m22, act0, act1, act2, out)
 
 
 @njit(cache=True)

@@ -41,10 +41,27 @@ class BalloonParams(NamedTuple):
 
 
 class ShipParams(NamedTuple):
-    """Water resistance -(c1 + c2 |v_h|) v_h of a surface vessel at the base."""
+    """A surface vessel at the base (:mod:`tetherdyn.physics.ship`): water resistance, the
+    anisotropic part of its mass and, for the motion input, its DP position loop.
 
-    linear: float  # c1 [N s/m]
-    quadratic: float  # c2 [N s^2/m^2]
+    Each horizontal 2x2 quantity X is stored as its sway value X_w and the surge excess
+    dX = X_u - X_w along the surge axis h = (hx, hy): X = X_w I + dX h h^T. An isotropic
+    ship (every dX = 0) gives today's isotropic point mass exactly.
+    """
+
+    linear: float  # c1 (sway) [N s/m]
+    quadratic: float  # c2 (sway) [N s^2/m^2]
+    hx: float = 1.0  # surge axis, unit vector (hx, hy) [-]
+    hy: float = 0.0
+    linear_surge: float = 0.0  # dc1 = c1_surge - c1_sway [N s/m]
+    quadratic_surge: float = 0.0  # dc2 [N s^2/m^2]
+    mass_surge: float = 0.0  # dM = added_mass_surge - added_mass_sway [kg]
+    dp: bool = False  # the DP loop acts (input = "motion")
+    mass: float = 0.0  # M_w: ship mass + sway added mass, for the DP loop [kg]
+    omega: float = 0.0  # DP natural frequency [rad/s]
+    zeta: float = 0.0  # DP damping ratio [-]
+    max_surge: float = 0.0  # DP thrust limit of the surge thruster group [N] (inf: none)
+    max_sway: float = 0.0  # and of the sway group [N]
 
 
 class Nodes(NamedTuple):
@@ -94,5 +111,6 @@ class KernelArgs(NamedTuple):
     is_ship: bool
     ship: ShipParams
     air: Air
-    thrust: np.ndarray  # (3,) the ship's thrust [N] (an input, updated in place)
+    thrust: np.ndarray  # (3,) the ship's thrust [N] (an input, updated in place); DP: its bias
+    reference: np.ndarray  # (7,) DP reference (t_k, x, y, vx, vy, ax, ay) (physics/ship.py)
     work: Work

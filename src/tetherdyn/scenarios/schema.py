@@ -390,14 +390,34 @@ class TableMotion(Strict):
 Motion = Annotated[Union[HarmonicMotion, TableMotion], Field(discriminator="kind")]
 
 
+class ShipInput(str, Enum):
+    """What the controller commands (docs/control.md, "Ship input models")."""
+
+    thrust = "thrust"  # the thrusters' force [N] on the ship's mass
+    motion = "motion"  # the ship's acceleration [m/s^2], followed by its DP loop
+
+
+class DynamicPositioning(Strict):
+    """The ship's own position loop for ``input = "motion"``: thrust = steady thrust
+    + M a_ref + M (omega^2 (r_ref - r) + 2 zeta omega (v_ref - v)), M the ship's mass plus
+    added mass per body axis, limited per thruster group. DP position loops are tuned to
+    natural periods of ~1-3 min, below the wave frequencies (Fossen 2011, Handbook of Marine
+    Craft Hydrodynamics and Motion Control, ch. 12-13: omega_n ~ 0.03-0.1 rad/s) [R/A];
+    omega -> infinity gives the ideal kinematic base."""
+
+    natural_frequency: Number(1.0e-4, 1.0e3, above=True) = 0.05  # rad/s
+    damping_ratio: Number(0.0, 10.0, above=True) = 0.8  # -
+
+
 class Ship(Strict):
     """Surface vessel carrying the base: a horizontal point mass pushed by its thrusters.
 
-    Defaults: a large dynamically positioned drillship heading along x (into the tether's
-    pull), of the Saipem 12000 class (displacement 96,000 t, 48 MW installed; shipsandoil.co.uk,
-    "Saipem 12000"), length ~228 m, draught ~12 m. The kernel's point mass is isotropic, so one
-    value serves both horizontal axes: the sway (beam-on) value is taken where surge and sway
-    differ, which overstates the in-plane (surge) inertia and resistance (docs/control.md).
+    Defaults: a large dynamically positioned drillship of the Saipem 12000 class
+    (displacement 96,000 t, 48 MW installed; shipsandoil.co.uk, "Saipem 12000"), length
+    ~228 m, draught ~12 m. ``added_mass``, ``linear_damping``, ``quadratic_damping`` and
+    ``max_thrust`` are the sway (beam-on) values and, unless the ``surge_`` keys are given,
+    the surge values too (an isotropic ship: this overstates the surge inertia and
+    resistance, docs/control.md). The surge axis points along ``heading_deg``.
     """
 
     # kg: displaced mass, 96,000 t rounded up (Saipem 12000) [V]
@@ -423,6 +443,24 @@ class Ship(Strict):
     # m/s^2: the thrust limit binds first (3 MN / 1.5e8 kg = 0.02 m/s^2); this bound applies
     # when more thrust per mass is given [A]
     max_acceleration: Number(0.0, 100.0, above=True) = 0.05
+    # deg: direction of the bow (surge axis) from +x towards +y; the body axes rotate the
+    # thrust, the added mass and the resistance
+    heading_deg: Angle = 0.0
+    # surge values (default: the sway values above). Head-on a ship hull has ~0.05 of its
+    # displaced mass as added mass (Faltinsen 1990, ch. 3-5) [R] and ~6e4 N s^2/m^2 quadratic
+    # drag (see quadratic_damping) [R]
+    surge_added_mass: Optional[Mass] = None  # kg
+    surge_linear_damping: Optional[Number(0.0, 1.0e12)] = None  # N s/m
+    surge_quadratic_damping: Optional[Number(0.0, 1.0e12)] = None  # N s^2/m^2
+    surge_max_thrust: Optional[Number(0.0, 1.0e10, above=True)] = None  # N, surge thruster group
+    input: ShipInput = ShipInput.thrust  # what the controller commands
+    dp: DynamicPositioning = Field(default_factory=DynamicPositioning)  # for input = "motion"
+
+    def surge(self, key: str) -> float:
+        """The surge value of ``key`` (added_mass, linear_damping, quadratic_damping,
+        max_thrust): ``surge_<key>`` when given, else the sway value."""
+        value = getattr(self, f"surge_{key}")
+        return getattr(self, key) if value is None else value
 
 
 class Base(Strict):
