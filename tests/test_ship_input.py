@@ -13,10 +13,9 @@ import numpy as np
 import pytest
 
 from scenario_factory import tethered_balloon
-from tetherdyn.control.closed_loop import controller_from_design, set_point, ShipLimits
+from tetherdyn.control.closed_loop import ShipLimits, controller_from_design, set_point
 from tetherdyn.control.lqr import design_for_scenario
 from tetherdyn.control.motion import MotionController
-from tetherdyn.errors import ScenarioError
 from tetherdyn.jacobian import analytic_jacobian_work, force_blocks
 from tetherdyn.linearize import linearize
 from tetherdyn.model import build_model
@@ -101,7 +100,8 @@ def test_closed_form_linear_model_equals_the_numerical_one(ship):
         np.testing.assert_array_equal(b.A[2 * n:2 * n + 2, 2 * n + 2:], np.eye(2))
         # the DP stiffness omega^2 M_s on the ship's own row
         m = build_model(sc)
-        ms = m.ship_props.mass + m.ship_props.mass_surge * (math.cos(math.radians(ship.get("heading_deg", 0.0))) ** 2)
+        hx = math.cos(math.radians(ship.get("heading_deg", 0.0)))
+        ms = m.ship_props.mass + m.ship_props.mass_surge * hx**2
         assert b.K[0, 0] > m.ship_props.omega ** 2 * ms * 0.999
 
 
@@ -138,6 +138,7 @@ def test_zero_gain_reproduces_the_open_loop(ship):
     ctl = controller_from_design(design, model, ShipLimits.from_scenario(sc), 1.0, x0=x0, u0=u0,
                                  open_loop=True)
     assert not ctl.K.any()
+    assert isinstance(ctl, MotionController) == (ship.get("input") == "motion")
     closed = simulate(sc, model=model, y0=st.state, controller=ctl).dataset
     free = simulate(sc, y0=st.state, controller=Hold(st.thrust)).dataset
     for var in ("position", "tension"):
@@ -193,3 +194,26 @@ def test_bad_ship_input_names_key_value_and_allowed():
         ship_case(input="velocity")
     text = str(exc.value)
     assert "input" in text and "velocity" in text and "thrust" in text and "motion" in text
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ship", [ANISO, {"input": "motion"}], ids=["anisotropic", "motion"])
+def test_lqr_robustness_and_tradeoff_run_for_both_inputs(ship):
+    from tetherdyn.control.lqr import input_allowance
+    from tetherdyn.control.robustness import robustness_table
+    from tetherdyn.control.tradeoff import tradeoff_table
+
+    sc = ship_case(**ship)
+    lm, design = design_for_scenario(sc)
+    assert design.max_real_pole < 0.0
+    motion = ship.get("input") == "motion"
+    assert design.control_names == (["accel_x", "accel_y"] if motion else ["thrust_x", "thrust_y"])
+    allowance = input_allowance(sc.base.ship)
+    assert allowance == (SHIP["max_acceleration"] if motion else SHIP["max_thrust"])
+    # continuous-time figures only: the 100 m test tether's fastest modes (~200 rad/s) make
+    # its sampled loop at 1 s meaningless (the vhatb plant's is checked in docs/control.md)
+    rows = robustness_table(sc, design, cases=[("balloon Cd", "balloon.drag_coefficient", "set", [0.4])])
+    assert len(rows) == 2 and all(r["max_real_pole"] < 0.0 and r["disk_margin"] > 1.0 for r in rows)
+    trade = tradeoff_table(lm, sc.control.weights, max_thrust=allowance, sweeps={"effort": [1.0, 10.0]})
+    assert trade[0]["gain_norm"] > trade[1]["gain_norm"]
+    assert all(r["max_real_pole"] < 0.0 and r["simultaneous_disk_margin"] > 1.0 for r in trade)

@@ -22,6 +22,16 @@ TRADEOFF_COLUMNS = ["weight", "value", "gain_norm", "max_real_pole", "min_phase_
                     "out-of-plane_lean_reduction_pct", "out-of-plane_ship_displacement_m",
                     "out-of-plane_thrust_change_N"]
 
+INPUT_COLUMNS = ["input", "plane", "altitude_reduction_pct", "stress_reduction_pct",
+                 "closed_ship_peak_thrust_N_horizontal", "max_thrust_N",
+                 "closed_ship_peak_speed_m_s_horizontal", "closed_ship_peak_acceleration_m_s2_horizontal",
+                 "closed_ship_peak_displacement_m_horizontal"]
+CROSS_WIND_COLUMNS = ["plane", "gust_s", "lean_altitude_reduction_pct", "lean_stress_reduction_pct",
+                      "lean_lean_reduction_pct", "gusted_altitude_reduction_pct",
+                      "gusted_stress_reduction_pct", "gusted_lean_reduction_pct",
+                      "lean_thrust_fraction", "gusted_thrust_fraction",
+                      "gusted_nominal_max_real_pole"]
+
 
 def _arguments(p: argparse.ArgumentParser) -> None:
     add_scenario_arguments(p)
@@ -35,6 +45,10 @@ def _arguments(p: argparse.ArgumentParser) -> None:
                    help="with --robustness: nonlinear open/closed gust runs for every plant (slow)")
     p.add_argument("--tradeoff", action="store_true", help="sweep the LQR weights")
     p.add_argument("--plots", type=output_path, metavar="DIR", help="write the figures into DIR")
+    p.add_argument("--compare-inputs", action="store_true",
+                   help="the ship's input models side by side on the jet-level gust set (nonlinear, slow)")
+    p.add_argument("--cross-wind-design", action="store_true",
+                   help="out-of-plane: the gusted-state design against the lean-cost one (nonlinear, slow)")
 
 
 def read_weights(path: Path):
@@ -121,6 +135,20 @@ def cmd_control(args: argparse.Namespace) -> int:
 
         report["tradeoff"] = tradeoff_table(lm, weights, max_thrust=input_allowance(scenario.base.ship),
                                             interval=control.interval)
+    if args.compare_inputs:
+        from tetherdyn.control.comparison import ASSUMPTIONS, VARIANTS, compare_inputs
+
+        phase("input models side by side (nonlinear gust runs)")
+        report["input_models"] = compare_inputs(scenario, variants={**VARIANTS, **ASSUMPTIONS},
+                                                interval=control.interval, progress=phase.detail)
+    if args.cross_wind_design:
+        from tetherdyn.control.comparison import JET_GUSTS
+        from tetherdyn.control.cross_wind import gusted_comparison
+
+        phase("out-of-plane: gusted-state design (nonlinear gust runs)")
+        report["cross_wind_design"] = gusted_comparison(
+            scenario, gusts=[d for plane, d in JET_GUSTS if plane == "out-of-plane"],
+            planes=("out-of-plane", "in-plane"), interval=control.interval, progress=phase.detail)
     if args.plots:
         from tetherdyn.plotting_control import plot_frequency_responses, plot_poles, plot_tradeoff
 
@@ -167,5 +195,13 @@ def _print_report(report: dict, nonlinear: bool) -> None:
     if "tradeoff" in report:
         out.write("\ntrade-off: one weight swept, the others at the design's (linear, reductions in %)\n")
         out.write(format_table(report["tradeoff"], TRADEOFF_COLUMNS) + "\n")
+    if "input_models" in report:
+        out.write("\ninput models side by side: median reductions over the jet-level gusts [%], "
+                  "peak effort over them (full-state feedback)\n")
+        out.write(format_table(report["input_models"]["medians"], INPUT_COLUMNS) + "\n")
+    if "cross_wind_design" in report:
+        out.write("\nlean-cost design about the nominal state vs the gusted-state design "
+                  "(nonlinear reductions in %)\n")
+        out.write(format_table(report["cross_wind_design"], CROSS_WIND_COLUMNS) + "\n")
     for f in report.get("plots", []):
         out.write(f"plot                 {f}\n")

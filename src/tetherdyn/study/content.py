@@ -16,8 +16,12 @@ from .report import write_report
 MPA = 1e-6
 MN = 1e-6
 THESIS = {"in-plane": 65.0, "out-of-plane": 90.0}  # %, the thesis's practical controllers
-PENDING_ISSUE_13 = ("*To be completed with the control redesign (integral action, output feedback, "
-                    "new ship input models).*")
+PENDING_ISSUE_13 = ("*To be completed with the control redesign (integral action, output "
+                    "feedback).*")
+
+
+def _pct(value) -> str:
+    return "-" if value is None or not math.isfinite(value) else f"{value:.0f} %"
 
 
 # --------------------------------------------------------------------------- facts
@@ -372,14 +376,36 @@ def _comparison_blocks(study: dict) -> list:
                "balloon and tether drag (a factor of about 3 of uncertainty in the balloon's), the "
                "ship model (mass, damping, thrust limit), the gust set and the LQR weights.")]
     rows = []
+    models = study.get("input_models") or {}
+    medians = models.get("medians", [])
     for plane, ref in THESIS.items():
         p = [r for r in study["cases"] if r["plane"] == plane and math.isfinite(r["altitude_reduction_pct"])]
         ours = (f"{np.median([r['altitude_reduction_pct'] for r in p]):.0f} % / "
                 f"{np.median([r['stress_reduction_pct'] for r in p]):.0f} %") if p else "-"
+        per_input = "; ".join(f"{m['input']} {_pct(m['altitude_reduction_pct'])} / "
+                              f"{_pct(m['stress_reduction_pct'])}" for m in medians
+                              if m["plane"] == plane) or models.get("status", "not run")
         rows.append([f"{plane}: reduction of the critical parameters by control",
-                     f"about {ref:.0f} %", ours, PENDING_ISSUE_13])
+                     f"about {ref:.0f} %", ours, per_input])
     b.append(("table", ["claim", "thesis", "ours, force-driven ship, LQR (median altitude / stress)",
-                        "ours under each ship input model"], rows))
+                        "ours under each ship input model, jet-level gusts (median altitude / stress)"],
+              rows))
+    if medians:
+        b.append(("p", "The ship's input models side by side (tetherdyn.control.comparison; "
+                       "docs/control.md): the same LQR weights, full-state feedback (output "
+                       "feedback is not in this table), each input's own open loop (thrust: the "
+                       "steady thrust held; motion: the DP loop holding the station), jet-level "
+                       "1-cos gusts of the study's durations. Effort: the largest peak over the "
+                       "gusts, against the limit."))
+        b.append(("table", ["input model", "plane", "altitude [%]", "stress [%]",
+                            "peak thrust [MN] / limit", "peak speed [m/s]",
+                            "peak acceleration [m/s2]", "peak displacement [m]"],
+                  [[m["input"], m["plane"], _pct(m["altitude_reduction_pct"]),
+                    _pct(m["stress_reduction_pct"]),
+                    f"{m['closed_ship_peak_thrust_N_horizontal'] * MN:.3g} / {m['max_thrust_N'] * MN:.3g}",
+                    m["closed_ship_peak_speed_m_s_horizontal"],
+                    m["closed_ship_peak_acceleration_m_s2_horizontal"],
+                    m["closed_ship_peak_displacement_m_horizontal"]] for m in medians]))
     if study["control_status"] == "ok":
         best = {}
         for r in study["cost_study"]:

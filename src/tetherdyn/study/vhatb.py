@@ -95,7 +95,8 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     study = {"mode": "quick" if quick else "full", "workers": workers,
              "elements": C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS,
              "control_status": control_note or "ok", "steady": steady, "runs": records,
-             "cases": case_table(records), "cost_study": cost_table(records)}
+             "cases": case_table(records), "cost_study": cost_table(records),
+             "input_models": input_models(quick) if control_note is None else None}
     from .content import build_report
 
     study["figures"] = build_report(study, outdir)
@@ -104,6 +105,25 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     doc["steady"] = {k: v for k, v in steady.items() if k not in ("profile", "positions")}
     write_json_atomic(doc, outdir / "study.json")
     return study
+
+
+def input_models(quick: bool) -> dict:
+    """The ship's input models side by side (:mod:`tetherdyn.control.comparison`) on the
+    study's jet-level gusts, at the study's N and run length (serial, after the pool)."""
+    from tetherdyn.control.comparison import compare_inputs
+    from tetherdyn.scenarios.loader import load_scenario
+
+    from .cases import base_scenario_name
+
+    base, extra = base_scenario_name()
+    elements = C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS
+    sc = load_scenario(base, {**extra, "tether.elements": elements})
+    durations = C.QUICK_DURATIONS if quick else C.FULL_DURATIONS
+    try:
+        return compare_inputs(sc, gusts=[(p, d) for p in C.AXES.values() for d in durations],
+                              after_gust=C.QUICK_AFTER_GUST if quick else C.AFTER_GUST)
+    except Exception as exc:  # noqa: BLE001 - one comparison must not stop the study
+        return {"status": f"not available: {type(exc).__name__}: {exc}"}
 
 
 def _mid(quick: bool, case) -> float:

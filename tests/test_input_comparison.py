@@ -1,0 +1,71 @@
+"""The input models side by side (control.comparison) and the gusted-state design (control.cross_wind)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scenario_factory import tethered_balloon
+from test_ship_input import ship_case
+from tetherdyn.control.comparison import VARIANTS, compare_inputs
+from tetherdyn.control.cross_wind import held_offset
+from tetherdyn.errors import ScenarioError
+from tetherdyn.linearize import linearize
+from tetherdyn.model import build_model
+from tetherdyn.steady import solve_steady
+
+LOW_GUST = {"shape": "one-minus-cosine", "amplitude": 2.0, "altitude": [0.0, 200.0], "taper": 0.0}
+
+
+@pytest.mark.slow
+def test_input_models_side_by_side_on_a_small_ship():
+    sc = ship_case()
+    variants = {k: VARIANTS[k] for k in ("dp-motion", "thrust-isotropic")}
+    variants["dp-motion"] = {"ship": {"input": "motion", "dp": {"natural_frequency": 0.5}}}
+    out = compare_inputs(sc, variants=variants, gusts=[("in-plane", 20.0)], after_gust=20.0,
+                         gust=LOW_GUST)
+    assert [m["input"] for m in out["medians"]] == ["dp-motion", "thrust-isotropic"]
+    for row, med in zip(out["rows"], out["medians"]):
+        assert row["altitude_reduction_pct"] == med["altitude_reduction_pct"]  # one gust each
+        assert row["closed_altitude_deviation_m"] < row["open_altitude_deviation_m"]
+        # the reference never asks for more than the limits (the DP loop follows it)
+        assert row["closed_ship_speed_fraction"] <= 1.0 + 1e-6
+    motion = out["rows"][0]
+    assert motion["open_ship_peak_displacement_m_horizontal"] < 0.2  # the DP holds station
+
+
+def test_output_feedback_is_not_implemented_here():
+    with pytest.raises(ScenarioError, match="full-state"):
+        compare_inputs(ship_case(), feedback="output")
+
+
+def _altitude(model, wind):
+    st = solve_steady(model, wind_field=wind)
+    assert st.converged
+    model.rhs_into(0.0, st.state, np.empty_like(st.state), wind)
+    return float(model.work.r[-1, 2])
+
+
+def test_gusted_state_makes_the_cross_wind_effect_first_order():
+    """The linear model about the steady state under a held cross-wind w_c predicts the
+    steady altitude's sensitivity to the cross-wind (central differences of nonlinear steady
+    states at w_c +- 0.05 m/s); about w_c = 0 that sensitivity is zero (even in w_y)."""
+    sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 5.0}},
+                          balloon={"drag_coefficient": 0.5}, tether={"drag_coefficient": 1.2})
+    band = (-np.inf, np.inf)
+    gains = {}
+    for wc in (0.0, 2.0):
+        model = build_model(sc)
+        steady_wind = model.wind_field
+        model.wind_field = held_offset(steady_wind, 1, wc, band, 0.0)
+        lm = linearize(model, "closed-form")
+        j = lm.input_names.index("wind_y_full")
+        i = lm.output_names.index("balloon_altitude")
+        x = np.linalg.solve(lm.A, -lm.B[:, j])
+        gains[wc] = float(lm.C[i] @ x + lm.D[i, j])
+        eps = 0.05
+        fd = (_altitude(build_model(sc), held_offset(steady_wind, 1, wc + eps, band, 0.0))
+              - _altitude(build_model(sc), held_offset(steady_wind, 1, wc - eps, band, 0.0))) / (2 * eps)
+        if wc > 0:
+            assert gains[wc] == pytest.approx(fd, rel=2e-3)
+            assert gains[wc] < 0.0  # more relative wind: more drag, the balloon blown down
+    assert abs(gains[0.0]) < 1e-6 * abs(gains[2.0])
