@@ -244,6 +244,10 @@ def test_quick_study_tables_are_complete_and_finite(quick_study):
             assert row["altitude_reduction_pct"] > 0, row  # control reduces, not increases
             assert row["stress_reduction_pct"] > 0, row
         assert study["cost_study"]
+        medians = study["input_models"]["medians"]  # 4 input models x 2 planes
+        assert [(m["input"], m["plane"]) for m in medians][:2] == [("ideal-motion", "in-plane"),
+                                                                   ("ideal-motion", "out-of-plane")]
+        assert len(medians) == 8 and all(math.isfinite(m["altitude_reduction_pct"]) for m in medians)
     doc = json.loads((out / "study.json").read_text())
     assert doc["mode"] == "quick"
     assert all((out / "runs" / f"{r['key']}.nc").exists() for r in study["runs"]
@@ -266,6 +270,9 @@ def test_quick_study_report_renders(quick_study):
     assert "<script src=" not in page  # plotly.js inlined: the 3-D views work offline
     assert all(base64.b64decode(i)[:8] == b"\x89PNG\r\n\x1a\n" for i in images)
     assert not re.search(r"\bnan\b", md.lower())  # missing values print as "-"
+    if study["control_status"] == "ok":  # the thesis comparison's column per input model
+        assert "thrust-anisotropic" in md
+        assert "To be completed" not in md.split("Comparison with the thesis")[-1]
     for name in ("stress_profile", "sensitivity", "history:vhatb-in-plane-jet",
                  "shape:vhatb-out-of-plane-jet:open"):
         assert name in study["figures"]

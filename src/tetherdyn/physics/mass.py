@@ -85,16 +85,17 @@ def solve_entries(m00, m01, m02, m11, m12, m22, f0, f1, f2):
 
 
 @njit(cache=True, inline="always")
+def free_force(f0, f1, f2, act0, act1, act2):
+    """The force [N] with its driven axes (``act*`` false) set to zero."""
+    return (f0 if act0 else 0.0), (f1 if act1 else 0.0), (f2 if act2 else 0.0)
+
+
+@njit(cache=True, inline="always")
 def node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1, f2, act0, act1, act2):
     """Solve the node's mass matrix (:func:`node_mass_entries`) for the accelerations
     (a0, a1, a2) [m/s^2] under the force f [N] (zero on driven axes); f/m directly when
     there is no added mass."""
-    if not act0:
-        f0 = 0.0
-    if not act1:
-        f1 = 0.0
-    if not act2:
-        f2 = 0.0
+    f0, f1, f2 = free_force(f0, f1, f2, act0, act1, act2)
     if lo == 0.0 and hi == 0.0:
         mm = m + extra
         return f0 / mm, f1 / mm, f2 / mm

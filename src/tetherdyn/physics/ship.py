@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .mass import node_mass_entries, solve_entries
+from .mass import free_force, node_mass_entries, solve_entries
 
 REF_T, REF_X, REF_Y, REF_VX, REF_VY, REF_AX, REF_AY = range(7)
 N_REFERENCE = 7
@@ -122,12 +122,7 @@ def ship_node_acceleration(m, extra, lo, e0, e1, e2, hi, h0, h1, h2, f0, f1, f2,
                            act2, ship):
     """The ship node's accelerations [m/s^2] under the force f [N] with the surge excess of
     its mass (:func:`ship_mass_entries`; driven axes get none)."""
-    if not act0:
-        f0 = 0.0
-    if not act1:
-        f1 = 0.0
-    if not act2:
-        f2 = 0.0
+    f0, f1, f2 = free_force(f0, f1, f2, act0, act1, act2)
     m00, m01, m02, m11, m12, m22 = ship_mass_entries(m, extra, lo, e0, e1, e2, hi, h0, h1, h2,
                                                      act0, act1, act2, ship)
     return solve_entries(m00, m01, m02, m11, m12, m22, f0, f1, f2)
