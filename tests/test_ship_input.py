@@ -16,6 +16,7 @@ from scenario_factory import tethered_balloon
 from tetherdyn.control.closed_loop import ShipLimits, controller_from_design, set_point
 from tetherdyn.control.lqr import design_for_scenario
 from tetherdyn.control.motion import MotionController
+from tetherdyn.errors import ScenarioError
 from tetherdyn.jacobian import analytic_jacobian_work, force_blocks
 from tetherdyn.linearize import linearize
 from tetherdyn.model import build_model
@@ -217,3 +218,18 @@ def test_lqr_robustness_and_tradeoff_run_for_both_inputs(ship):
     trade = tradeoff_table(lm, sc.control.weights, max_thrust=allowance, sweeps={"effort": [1.0, 10.0]})
     assert trade[0]["gain_norm"] > trade[1]["gain_norm"]
     assert all(r["max_real_pole"] < 0.0 and r["simultaneous_disk_margin"] > 1.0 for r in trade)
+
+
+def test_a_motion_gain_file_fits_only_a_motion_ship(tmp_path):
+    from tetherdyn.control.design_io import check_fits, load_design, save_design
+    from tetherdyn.scenarios.loader import scenario_to_toml
+
+    sc = ship_case(input="motion")
+    _, design = design_for_scenario(sc)
+    path = tmp_path / "K.nc"
+    save_design(design, path, scenario_to_toml(sc))
+    loaded, toml = load_design(path)
+    check_fits(loaded, toml, sc, build_model(sc), path)
+    assert loaded.control_names == ["accel_x", "accel_y"]
+    with pytest.raises(ScenarioError, match="does not fit"):
+        check_fits(loaded, toml, ship_case(), build_model(ship_case()), path)

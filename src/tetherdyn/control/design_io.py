@@ -135,9 +135,13 @@ def check_fits(design: LqrDesign, design_toml: str, scenario, model, path) -> No
     naming the scenario and element count it was designed for and how to design one that fits."""
     import tomllib  # noqa: PLC0415
 
+    from .motion import REFERENCE_STATES, is_motion  # noqa: PLC0415
+
     names = model.state_names()
-    if sorted(design.state_names) == sorted(names):
-        return
+    if is_motion(design) == bool(model.is_ship and model.ship_props.dp):
+        names = names + list(REFERENCE_STATES) * is_motion(design)  # the DP reference's states
+        if sorted(design.state_names) == sorted(names):
+            return
     try:
         designed = f" with tether.elements = {tomllib.loads(design_toml)['tether']['elements']}"
     except (tomllib.TOMLDecodeError, KeyError, TypeError):
