@@ -21,57 +21,20 @@ limits by :func:`practicality`) may pass them by up to max |F(t) - F(t_k)| / m.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from tetherdyn.control.limits import (
+    AXES,
+    ShipLimits,
+    limited_thrust,
+    practicality,
+    ship_body_mass,
+    ship_external_force,
+)
 from tetherdyn.control.states import state_map
 from tetherdyn.errors import ScenarioError, SteadyStateError
-
-AXES = "xyz"
-
-
-@dataclass(frozen=True)
-class ShipLimits:
-    """Limits per horizontal axis: thrust [N], speed [m/s], acceleration [m/s^2]."""
-
-    max_thrust: float
-    max_speed: float
-    max_acceleration: float
-
-    @classmethod
-    def from_scenario(cls, scenario) -> "ShipLimits":
-        ship = scenario.base.ship
-        return cls(ship.max_thrust, ship.max_speed, ship.max_acceleration)
-
-
-def ship_external_force(model, t: float, y: np.ndarray) -> np.ndarray:
-    """Force [N] on the ship node at state y besides the thrust: tether pull, loads on the
-    node's half element and the water's resistance -(c1 + c2 |v_h|) v_h."""
-    model.nodes(t, y)
-    force = model.work.force[0].copy()
-    v = model.work.v[0]
-    c1, c2 = model.ship_props
-    force[:2] -= (c1 + c2 * np.hypot(v[0], v[1])) * v[:2]
-    return force
-
-
-def limited_thrust(command: np.ndarray, force: np.ndarray, velocity: np.ndarray, mass: float,
-                   limits: ShipLimits, interval: float) -> tuple[np.ndarray, np.ndarray]:
-    """Thrust [N] (2,) nearest to ``command`` within the ship's limits, and which axes were cut.
-
-    ``force`` [N] (2,) is the external horizontal force, ``velocity`` [m/s] (2,) the ship's,
-    ``mass`` [kg] the ship node's mass; see the module docstring for the rule.
-    """
-    a_max = limits.max_acceleration
-    # the speed bound's interval clipped into the acceleration bound's: their intersection,
-    # or (speed far beyond its limit) the acceleration bound nearest to it
-    a_lo = np.clip((-limits.max_speed - velocity) / interval, -a_max, a_max)
-    a_hi = np.clip((limits.max_speed - velocity) / interval, -a_max, a_max)
-    u_lo = np.clip(mass * a_lo - force, -limits.max_thrust, limits.max_thrust)
-    u_hi = np.clip(mass * a_hi - force, -limits.max_thrust, limits.max_thrust)
-    u = np.clip(command, u_lo, u_hi)
-    return u, u != command
 
 
 @dataclass
@@ -114,9 +77,10 @@ class LqrController:
         command[self.axes] += du
         force = ship_external_force(self.model, t, y)
         velocity = self.model.work.v[0, :2]
-        mass = float(self.model.node_mass[0])
+        mass = ship_body_mass(self.model)
         applied = command.copy()
-        limits = self.limits if self.limit_motion else ShipLimits(self.limits.max_thrust, np.inf, np.inf)
+        limits = self.limits if self.limit_motion else replace(self.limits, max_speed=np.inf,
+                                                                max_acceleration=np.inf)
         applied[:2], cut = limited_thrust(command[:2], force[:2], velocity, mass, limits, self.interval)
         if self.integrators is not None:
             self.integrators.update(dx, du, applied[self.axes] - self.u0[self.axes])
@@ -127,7 +91,8 @@ class LqrController:
         self.log["thrust"].append(applied)
         self.log["limited"].append(cut)
         self.log["velocity"].append(velocity.copy())
-        self.log["acceleration"].append((force[:2] + applied[:2]) / mass)  # at the update
+        self.log["acceleration"].append(  # at the update
+            limits.to_world(limits.to_body(force[:2] + applied[:2]) / mass))
         return applied
 
     def summary(self, dataset) -> dict:
@@ -158,7 +123,15 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     """
     from tetherdyn.control.integral import Integrators, translated_state  # noqa: PLC0415
     from tetherdyn.control.lqg import DelayedKalman  # noqa: PLC0415
+    from tetherdyn.control.motion import REFERENCE_STATES, is_motion, motion_controller  # noqa: PLC0415
 
+    if is_motion(design):  # the DP reference's acceleration (control/motion.py)
+        n = len(design.state_names) - len(REFERENCE_STATES)
+        state = np.asarray(design.x0 if x0 is None else x0, float)
+        return motion_controller(design, model, limits, interval,
+                                 state_map(design.state_names[:n], model), state,
+                                 model.thrust.copy() if u0 is None else np.asarray(u0, float),
+                                 open_loop)
     index = state_map(design.state_names, model)
     K = np.zeros((design.K.shape[0], len(index)))
     if not open_loop:
@@ -178,36 +151,6 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     return LqrController(K=K, x0=state0, u0=thrust0, axes=axes, model=model, limits=limits,
                          interval=interval, limit_motion=not open_loop, integrators=integrators,
                          estimator=estimator, mpc=None if open_loop else mpc)
-
-
-def practicality(dataset, model, x0: np.ndarray, limits: ShipLimits) -> dict:
-    """The ship's peak displacement, speed, acceleration and thrust in a run, vs its limits.
-
-    Displacement from the steady position (state x0) [m], speed [m/s], acceleration from
-    the force balance a = (tether force + thrust + water resistance) / m at each output
-    sample [m/s^2], thrust [N]; per horizontal axis and as horizontal magnitudes.
-    """
-    r0 = model.nodes(0.0, x0)[0][0]
-    pos = dataset["position"].values[:, 0, :2] - r0[:2]
-    vel = dataset["velocity"].values[:, 0, :2]
-    thrust = dataset["thrust"].values[:, :2]
-    c1, c2 = model.ship_props
-    water = -(c1 + c2 * np.hypot(vel[:, 0], vel[:, 1]))[:, None] * vel
-    acc = (dataset["base_force"].values[:, :2] + thrust + water) / float(model.node_mass[0])
-    out: dict = {}
-    for label, values in (("displacement_m", pos), ("speed_m_s", vel),
-                          ("acceleration_m_s2", acc), ("thrust_N", thrust)):
-        for a in range(2):
-            out[f"ship_peak_{label}_{AXES[a]}"] = float(np.max(np.abs(values[:, a])))
-        out[f"ship_peak_{label}_horizontal"] = float(np.max(np.hypot(values[:, 0], values[:, 1])))
-    out["ship_max_thrust_N"] = limits.max_thrust
-    out["ship_max_speed_m_s"] = limits.max_speed
-    out["ship_max_acceleration_m_s2"] = limits.max_acceleration
-    out["ship_thrust_fraction"] = max(out["ship_peak_thrust_N_x"], out["ship_peak_thrust_N_y"]) / limits.max_thrust
-    out["ship_speed_fraction"] = max(out["ship_peak_speed_m_s_x"], out["ship_peak_speed_m_s_y"]) / limits.max_speed
-    out["ship_acceleration_fraction"] = max(out["ship_peak_acceleration_m_s2_x"],
-                                            out["ship_peak_acceleration_m_s2_y"]) / limits.max_acceleration
-    return out
 
 
 def controller_for(scenario, model=None, gain_file=None) -> LqrController:
@@ -266,8 +209,15 @@ def laws_for(scenario, design, model, u0: np.ndarray, lm=None):
 
 def set_point(design, model, steady) -> tuple[np.ndarray, np.ndarray]:
     """(x0 in the design's state order, u0 per control input [N]) of a model's steady state."""
+    from tetherdyn.control.motion import REFERENCE_STATES, is_motion  # noqa: PLC0415
+
     if not steady.converged:
         raise SteadyStateError(f"no steady state to control about: {steady.message}")
+    if is_motion(design):  # x0 with the station as the reference; u0 the bias thrust (3,)
+        n = len(design.state_names) - len(REFERENCE_STATES)
+        x0 = steady.state[state_map(design.state_names[:n], model)]
+        station = steady.state[model.dof[0, :2]]
+        return np.concatenate([x0, station, [0.0, 0.0]]), steady.thrust.copy()
     x0 = steady.state[state_map(design.state_names, model)]
     u0 = np.array([steady.thrust[AXES.index(n.rsplit("_", 1)[-1])] for n in design.control_names])
     return x0, u0

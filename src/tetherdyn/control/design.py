@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from tetherdyn.control.integral import design_integral_lqr
-from tetherdyn.control.lqr import design_lqr
+from tetherdyn.control.lqr import design_lqr, input_allowance
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model
 from tetherdyn.scenarios.schema import ControlWeights
@@ -30,9 +30,9 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
     integral = scenario.control.integral if scenario.control is not None else None
     if integral is not None and integral.enabled:
         design = design_integral_lqr(linear_model, weights, integral,
-                                     max_thrust=scenario.base.ship.max_thrust)
+                                     max_thrust=input_allowance(scenario.base.ship))
     else:
-        design = design_lqr(linear_model, weights, max_thrust=scenario.base.ship.max_thrust)
+        design = design_lqr(linear_model, weights, max_thrust=input_allowance(scenario.base.ship))
     return linear_model, design
 
 

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from tetherdyn.analysis.metrics import CRITICAL, reduction
+from tetherdyn.control.comparison import compare_inputs
 from tetherdyn.io.results import write_json_atomic
 from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.study import cases as C
@@ -90,7 +91,7 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
              "steady": steady, "runs": records,
              "cases": case_table(records), "cost_study": cost_table(records), "worst_gust": searched,
              "turbulence": turb.section(turbulent, limits, _fatigue_curve()),
-             "turbulence_runs": turbulent}
+             "turbulence_runs": turbulent, "input_models": input_models(quick)}
 
     study["figures"] = build_report(study, outdir)
     study["wall_time_s"] = time.perf_counter() - started
@@ -106,6 +107,17 @@ def _fatigue_curve():
 
     base, extra = C.base_scenario_name()
     return load_scenario(base, extra).tether.fatigue
+
+
+def input_models(quick: bool) -> dict:
+    """The ship's input models side by side (:mod:`tetherdyn.control.comparison`) on the
+    study's jet-level gusts, at the study's N and run length (serial, after the pool)."""
+    base, extra = C.base_scenario_name()
+    elements = C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS
+    sc = load_scenario(base, {**extra, "tether.elements": elements})
+    durations = C.QUICK_DURATIONS if quick else C.FULL_DURATIONS
+    return compare_inputs(sc, gusts=[(p, d) for p in C.AXES.values() for d in durations],
+                          after_gust=C.QUICK_AFTER_GUST if quick else C.AFTER_GUST)
 
 
 def _mid(quick: bool, case) -> float:
