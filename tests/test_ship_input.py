@@ -14,7 +14,7 @@ import pytest
 
 from scenario_factory import tethered_balloon
 from tetherdyn.control.closed_loop import ShipLimits, controller_from_design, set_point
-from tetherdyn.control.lqr import design_for_scenario
+from tetherdyn.control.design import design_for_scenario
 from tetherdyn.control.motion import MotionController
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model

@@ -100,7 +100,7 @@ def compare_inputs(scenario, *, variants: dict[str, dict] = VARIANTS, gusts=JET_
     """Rows (one per input model, plane and gust duration) and medians (per input model and
     plane) of the open- and closed-loop critical parameters, reductions [%] and ship effort."""
     from tetherdyn.control.closed_loop import compare_open_closed  # noqa: PLC0415
-    from tetherdyn.control.lqr import design_for_scenario  # noqa: PLC0415
+    from tetherdyn.control.design import design_for_scenario  # noqa: PLC0415
 
     if feedback not in FEEDBACK:
         raise ScenarioError(f"feedback = {feedback!r}: implemented are {', '.join(FEEDBACK)} "

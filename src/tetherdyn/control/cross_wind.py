@@ -67,7 +67,8 @@ def gusted_comparison(scenario, *, gusts, fraction: float = 0.5, weights: dict |
     closed-loop poles on the nominal linear model [1/s] (it runs there between gusts)."""
     from tetherdyn.control.closed_loop import compare_open_closed  # noqa: PLC0415
     from tetherdyn.control.comparison import GUST, gust_case  # noqa: PLC0415
-    from tetherdyn.control.lqr import closed_loop_matrix, design_for_scenario  # noqa: PLC0415
+    from tetherdyn.control.design import design_for_scenario  # noqa: PLC0415
+    from tetherdyn.control.lqr import closed_loop_matrix  # noqa: PLC0415
 
     report = progress or (lambda text: None)
     report("lean-cost design (default)")
