@@ -13,7 +13,9 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from tetherdyn.cli import COMMANDS, main
+from tetherdyn.cli import main
+from tetherdyn.cli.registry import COMMANDS
+from tetherdyn.errors import ScenarioError, TetherdynError
 from tetherdyn.scenarios import builtin_text
 
 BUILTINS = ["aerostat", "hanging-chain", "lab-balloon", "vhatb"]
@@ -228,29 +230,29 @@ def test_integration_error_message():
 
 # --------------------------------------------------------------------------- registry
 def test_registry_adds_a_command(monkeypatch, capsys):
-    from tetherdyn import cli
+    from tetherdyn.cli import registry
 
-    monkeypatch.setattr(cli, "COMMANDS", dict(cli.COMMANDS))
+    monkeypatch.setattr(registry, "COMMANDS", dict(registry.COMMANDS))
 
-    @cli.command("hello", "say hello", lambda p: p.add_argument("--who", default="world"))
+    @registry.command("hello", "say hello", lambda p: p.add_argument("--who", default="world"))
     def cmd_hello(args):
         print("hello", args.who, "json" if args.json else "text")
         return 0
 
-    assert cli.main(["hello", "--who", "you", "--json"]) == 0
+    assert main(["hello", "--who", "you", "--json"]) == 0
     assert capsys.readouterr().out.strip() == "hello you json"
     with pytest.raises(ValueError, match="twice"):
-        cli.command("hello", "again")(cmd_hello)
+        registry.command("hello", "again")(cmd_hello)
 
 
 def test_command_modules_are_discovered(monkeypatch, tmp_path, capsys):
-    """A module in tetherdyn.cli.commands registers its command without editing cli.py."""
+    """A module in tetherdyn.cli.commands registers its command without editing the parser."""
     import types
 
-    from tetherdyn import cli
+    from tetherdyn.cli import registry
 
     (tmp_path / "greet.py").write_text(
-        "from tetherdyn.cli import command\n"
+        "from tetherdyn.cli.registry import command\n"
         "@command('greet', 'greet someone')\n"
         "def cmd_greet(args):\n"
         "    print('greetings')\n"
@@ -261,9 +263,9 @@ def test_command_modules_are_discovered(monkeypatch, tmp_path, capsys):
     package.__path__ = [str(tmp_path)]
     monkeypatch.setitem(sys.modules, "tetherdyn.cli.commands", package)
     monkeypatch.delitem(sys.modules, "tetherdyn.cli.commands.greet", raising=False)
-    monkeypatch.setattr(cli, "COMMANDS", dict(cli.COMMANDS))
+    monkeypatch.setattr(registry, "COMMANDS", dict(registry.COMMANDS))
     try:
-        assert cli.main(["greet"]) == 0
+        assert main(["greet"]) == 0
         assert capsys.readouterr().out.strip() == "greetings"
     finally:
         sys.modules.pop("tetherdyn.cli.commands.greet", None)
@@ -353,14 +355,14 @@ def test_internal_error_has_its_own_exit_code(monkeypatch, capsys):
         raise ZeroDivisionError("oops")
 
     _install_fakes(monkeypatch, boom)
-    assert cli.main(["run", "lab-balloon", "--no-progress"]) == cli.EXIT_INTERNAL == 3
+    assert main(["run", "lab-balloon", "--no-progress"]) == cli.EXIT_INTERNAL == 3
     err = capsys.readouterr().err
     assert "internal error (a bug in tetherdyn): ZeroDivisionError: oops" in err
     assert "--traceback" in err and "Traceback" not in err
-    assert cli.main(["--traceback", "run", "lab-balloon", "--no-progress"]) == 3
+    assert main(["--traceback", "run", "lab-balloon", "--no-progress"]) == 3
     assert "Traceback" in capsys.readouterr().err
     monkeypatch.setenv("TETHERDYN_TRACEBACK", "1")
-    assert cli.main(["run", "lab-balloon", "--no-progress"]) == 3
+    assert main(["run", "lab-balloon", "--no-progress"]) == 3
     assert "Traceback" in capsys.readouterr().err
 
 
@@ -371,7 +373,71 @@ def test_keyboard_interrupt_exits_130_in_one_line(monkeypatch, capsys):
     _install_fakes(monkeypatch, interrupted)
     assert main(["run", "lab-balloon", "--no-progress"]) == 130
     err = capsys.readouterr().err
-    assert err.strip() == "tetherdyn: interrupted"
+    assert err.strip() == "tetherdyn: interrupted by SIGINT"
+
+
+class _NoSteadyState(TetherdynError):
+    """An error class added after the CLI was written: a computation with no result."""
+
+
+class _BadKey(ScenarioError):
+    """A new kind of bad input."""
+
+
+@pytest.mark.parametrize("error, code", [
+    (_NoSteadyState("no steady state: Newton stalled at 3e-2"), 1),
+    (_BadKey("tether.colour = 'red': not a key"), 2),
+    (FileNotFoundError(2, "No such file or directory", "gone.nc"), 2),
+    (KeyError("x"), 3),
+])
+def test_exit_codes_follow_the_error_class(monkeypatch, capsys, error, code):
+    """main maps by class: a subclass added later gets its parent's code, one line, no traceback."""
+    def fail(scenario, progress=None):
+        raise error
+
+    _install_fakes(monkeypatch, fail)
+    assert main(["run", "lab-balloon", "--no-progress"]) == code
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.startswith("tetherdyn: ")
+    if code in (1, 2):
+        assert len(err.strip().splitlines()) == 1
+
+
+def test_sigterm_exits_143_in_one_line(monkeypatch, capsys):
+    import os
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers can only be set in the main thread")
+
+    def terminated(scenario, progress=None):
+        os.kill(os.getpid(), signal.SIGTERM)
+        pytest.fail("SIGTERM did not stop the command")
+
+    _install_fakes(monkeypatch, terminated)
+    previous = signal.getsignal(signal.SIGTERM)
+    assert main(["run", "lab-balloon", "--no-progress"]) == 143
+    assert capsys.readouterr().err.strip() == "tetherdyn: interrupted by SIGTERM"
+    assert signal.getsignal(signal.SIGTERM) is previous  # restored after the command
+
+
+def test_a_broken_command_module_fails_loudly(monkeypatch, tmp_path, capsys):
+    """A command module that cannot be imported is a bug: exit 3 naming it, never skipped."""
+    import types
+
+    from tetherdyn.cli import registry
+
+    (tmp_path / "broken.py").write_text("import tetherdyn.no_such_module\n", encoding="utf-8")
+    package = types.ModuleType("tetherdyn.cli.commands")
+    package.__path__ = [str(tmp_path)]
+    monkeypatch.setitem(sys.modules, "tetherdyn.cli.commands", package)
+    monkeypatch.setattr(registry, "COMMANDS", dict(registry.COMMANDS))
+    try:
+        assert main(["scenarios"]) == 3
+        assert "tetherdyn.no_such_module" in capsys.readouterr().err
+    finally:
+        sys.modules.pop("tetherdyn.cli.commands.broken", None)
 
 
 def _fake_result(path, times=(0.0, 1.0, 2.0)):

@@ -8,8 +8,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 FILE_KIND = "tetherdyn LQR design"
 DESIGN_VARIABLES = {  # name: dimensions
     "K": ("control", "state"), "S": ("state", "state_in"), "x0": ("state",), "u0": ("control",),
@@ -23,6 +21,7 @@ def design_problem(path) -> str | None:
     """What makes ``path`` unusable as a design file (missing, not netCDF, not a design, a
     variable or attribute missing or of the wrong shape, a non-finite gain), or None.
     Names the file and the variable, never the file's contents."""
+    import numpy as np  # noqa: PLC0415 (loading a scenario, and `tetherdyn scenarios`, need no numpy)
     import xarray as xr  # noqa: PLC0415
 
     path = Path(path)

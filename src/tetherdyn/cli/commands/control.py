@@ -2,21 +2,19 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from tetherdyn.cli import (
-    Phases,
+from tetherdyn.cli.format import format_table, print_json
+from tetherdyn.cli.options import (
     add_scenario_arguments,
-    announce_compile,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
+from tetherdyn.cli.progress import Phases, announce_compile
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 ROBUSTNESS_COLUMNS = ["case", "value", "max_real_pole", "sampled_gap", "disk_margin",
@@ -60,22 +58,6 @@ def read_weights(path: Path):
     elif "weights" in data:
         data = data["weights"]
     return validate_table(ControlWeights, data, label, "the weights")
-
-
-def format_table(rows: list[dict], columns: list[str]) -> str:
-    """Plain-text table of ``columns`` (numbers to 4 significant digits)."""
-    def fmt(v) -> str:
-        if v is None:
-            return "-"
-        if isinstance(v, float):
-            return "nan" if math.isnan(v) else ("inf" if math.isinf(v) else f"{v:.4g}")
-        return str(v)
-
-    cells = [[fmt(r.get(c, "")) for c in columns] for r in rows]
-    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(columns, widths))]
-    lines += ["  ".join(v.rjust(w) for v, w in zip(row, widths)) for row in cells]
-    return "\n".join(lines)
 
 
 @command("control", "design the LQR ship controller; margins, robustness and weight trade-off", _arguments)

@@ -4,8 +4,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tetherdyn.cli import check_output, command, output_path, print_json
-from tetherdyn.errors import ScenarioError
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.options import about_option, check_output, output_path
+from tetherdyn.cli.registry import command
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -47,12 +48,10 @@ def cmd_identify_damping(args: argparse.Namespace) -> int:
         check_output("--plot", args.plot)
 
     t, x = read_decay_csv(args.file)
-    try:
+    with about_option(f"identify-damping {str(args.file)!r}"):
         found = identify_damping(t, x, axial_rigidity=args.axial_rigidity,
                                  sample_length=args.sample_length, sample_mass=args.sample_mass,
                                  elements=args.elements, tether_length=args.length)
-    except ValueError as exc:
-        raise ScenarioError(f"identify-damping {str(args.file)!r}: {exc}") from None
     summary = found.summary()
     if args.plot is not None:
         from tetherdyn.plotting.validation import plot_decay_record

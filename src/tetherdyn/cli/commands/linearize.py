@@ -3,16 +3,15 @@ from __future__ import annotations
 
 import argparse
 
-from tetherdyn.cli import (
+from tetherdyn.cli.format import print_json, print_rows
+from tetherdyn.cli.options import (
     add_scenario_arguments,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
-from tetherdyn.cli.commands.steady import print_rows
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 

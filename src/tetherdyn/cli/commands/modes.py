@@ -4,16 +4,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tetherdyn.cli import (
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.options import (
     add_scenario_arguments,
-    announce_compile,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
+from tetherdyn.cli.progress import announce_compile
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 
@@ -48,10 +48,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     doc: dict = {"scenario": scenario.name}
     text = []
     for wind in conditions:
-        try:
-            ms = modes(scenario, args.count, wind=wind)
-        except ValueError as exc:
-            raise ScenarioError(f"scenario {scenario.name!r}: {exc}") from None
+        ms = modes(scenario, args.count, wind=wind)
         entry = {"modes": ms.table(), "warnings": ms.warnings}
         if wind in outs:
             entry["output"] = str(ms.save(outs[wind]))

@@ -2,38 +2,22 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from tetherdyn.cli import (
+from tetherdyn.cli.format import print_json, print_rows, say
+from tetherdyn.cli.options import (
+    about_option,
     add_scenario_arguments,
-    announce_compile,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
+from tetherdyn.cli.progress import announce_compile
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 MAX_ITERATIONS = 100  # default of --max-iterations (tetherdyn.solvers.steady.solve_steady's)
-
-
-def print_rows(rows, warnings=()) -> None:
-    """Aligned ``key  value`` lines on stdout (floats, also in vectors, to 6 digits);
-    warnings on stderr."""
-    width = max(len(k) for k, _ in rows)
-    for key, value in rows:
-        if isinstance(value, float):
-            text = f"{value:.6g}"
-        elif isinstance(value, list) and value and all(isinstance(v, float) for v in value):
-            text = "[" + ", ".join(f"{v:.6g}" for v in value) + "]"
-        else:
-            text = str(value)
-        print(f"{key:<{width}}  {text}")
-    for w in warnings:
-        print(f"tetherdyn: warning: {w}", file=sys.stderr)
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -78,16 +62,12 @@ def cmd_steady(args: argparse.Namespace) -> int:
     model = build_model(scenario)
     q0 = None
     if args.initial is not None:
-        try:
+        with about_option("--initial", args.initial):
             q0 = initial_guess(args.initial, model)
-        except ValueError as exc:
-            raise ScenarioError(f"--initial = {args.initial}: {exc}") from None
     doc: dict = {}
     if args.target_altitude is not None:
-        try:
+        with about_option("--target-altitude", f"{args.target_altitude:g}"):
             found = length_for_altitude(scenario, args.target_altitude)
-        except ValueError as exc:
-            raise ScenarioError(f"--target-altitude = {args.target_altitude:g}: {exc}") from None
         report = found.report
         doc["target_altitude_m"] = found.target
         doc["length_for_target_m"] = found.length
@@ -99,10 +79,8 @@ def cmd_steady(args: argparse.Namespace) -> int:
     if args.convergence:
         from tetherdyn.solvers.shooting import convergence_study
 
-        try:
+        with about_option("--convergence"):
             doc["convergence"] = convergence_study(scenario).as_dict()
-        except (ValueError, RuntimeError) as exc:
-            raise ScenarioError(f"--convergence: {exc}") from None
     if args.out is not None:
         doc["output"] = str(report.save(args.out))
     if plot_dir is not None:
@@ -120,6 +98,6 @@ def cmd_steady(args: argparse.Namespace) -> int:
             rows.append(("observed order", c["observed_order"]))
         print_rows(rows, summary["warnings"])
     if not report.converged:
-        print(f"tetherdyn: error: {report.message}", file=sys.stderr)
+        say(f"error: {report.message}")
         return 1
     return 0

@@ -2,14 +2,12 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
-import signal
-import sys
-import threading
 from pathlib import Path
 
-from tetherdyn.cli import check_output, command, output_path, print_json
+from tetherdyn.cli.format import print_json, say
+from tetherdyn.cli.options import check_output, output_path
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 STUDIES = ("vhatb",)
@@ -24,26 +22,6 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
-@contextlib.contextmanager
-def _sigterm_as_interrupt():
-    """While the study runs, SIGTERM stops it like Ctrl-C (workers ended, finished runs kept);
-    yields a list that holds the signal's name once it came."""
-    received: list[str] = []
-    if threading.current_thread() is not threading.main_thread():
-        yield received
-        return
-
-    def handler(signum, frame):
-        received.append("SIGTERM")
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield received
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 @command("study", "run a case study (steady state, gust cases open/closed loop) and write its report", _arguments)
 def cmd_study(args: argparse.Namespace) -> int:
     if args.study not in STUDIES:
@@ -56,16 +34,13 @@ def cmd_study(args: argparse.Namespace) -> int:
     from tetherdyn.study.runner import Interrupted
     from tetherdyn.study.vhatb import run_study
 
-    with _sigterm_as_interrupt() as received:
-        try:
-            study = run_study(out, quick=args.quick, workers=workers, progress=not args.no_progress)
-        except KeyboardInterrupt as exc:
-            done = (f"{exc.finished} of {exc.total} runs finished and kept in {out / 'runs'}; "
-                    "the same command resumes" if isinstance(exc, Interrupted)
-                    else "stopped before the runs started")
-            print(f"tetherdyn: interrupted by {received[0] if received else 'SIGINT'}: {done}",
-                  file=sys.stderr)
-            return 128 + (signal.SIGTERM if received else signal.SIGINT)
+    try:  # Ctrl-C and SIGTERM (tetherdyn.cli.main) end the workers and keep the finished runs
+        study = run_study(out, quick=args.quick, workers=workers, progress=not args.no_progress)
+    except Interrupted as exc:
+        raise KeyboardInterrupt(f"{exc.finished} of {exc.total} runs finished and kept in "
+                                f"{out / 'runs'}; the same command resumes") from None
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt("stopped before the runs started") from None
     report = {"summary": study.get("summary", []), "out": str(out), "report_md": str(out / "report.md"), "report_html": str(out / "report.html"),
               "mode": study["mode"], "wall_time_s": study["wall_time_s"], "control": study["control_status"],
               "runs": len(study["runs"]),
@@ -78,5 +53,5 @@ def cmd_study(args: argparse.Namespace) -> int:
             print(f"{k:<12} {v}")
     bad = [r for r in study["runs"] if r["status"] in ("failed", "error")]
     for r in bad:
-        print(f"tetherdyn: run {r['key']} {r['status']}: {r['message']}", file=sys.stderr)
+        say(f"run {r['key']} {r['status']}: {r['message']}")
     return 1 if bad else 0

@@ -4,7 +4,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tetherdyn.cli import check_output, command, output_path, print_json
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.options import about_option, check_output, output_path
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 
@@ -48,10 +50,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
         check_output("--plots", args.plots, folder=True)
     results = run_cases(args.cases, plots_dir=args.plots, fast_only=args.fast)
     if args.markdown is not None:
-        try:
+        with about_option("--markdown"):
             update_markdown(args.markdown, results)
-        except ValueError as exc:
-            raise ScenarioError(f"--markdown: {exc}") from None
     tally = counts(results)
     if args.json:
         print_json({"passed": tally["failed"] == 0, "counts": tally,

@@ -4,7 +4,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tetherdyn.cli import command, print_json
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 

@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
-from tetherdyn.cli import PROG, command, print_json
+from tetherdyn.cli.format import print_json, say
+from tetherdyn.cli.registry import command
 
 
 @command("warm-up", "compile (or load) the numba kernels of the main paths once, after install")
@@ -13,8 +13,8 @@ def cmd_warm_up(args: argparse.Namespace) -> int:
     from tetherdyn.solvers.warmup import WARM_RUNS, warm_up  # noqa: PLC0415
 
     what = ", ".join(w for _, w in WARM_RUNS)
-    print(f"{PROG}: warm-up: compiling or loading the numba kernels ({what}, modes); "
-          f"with an empty cache about {COMPILE_ESTIMATE}", file=sys.stderr, flush=True)
+    say(f"warm-up: compiling or loading the numba kernels ({what}, modes); "
+        f"with an empty cache about {COMPILE_ESTIMATE}")
     done = warm_up()
     if args.json:
         print_json({"seconds": done.seconds, "compile_s": done.compile_s, "cold_before": done.cold_before})

@@ -1,0 +1,115 @@
+"""Progress on stderr, so that no command is silent for long (issue 16): a bar in simulated
+seconds for a run, numbered phase lines for commands made of phases, a bar (or, when stderr
+is not a terminal, a line per item with the time left) over a known number of items, and the
+notice that numba kernels must be compiled first."""
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any, Optional, Sequence
+
+from tetherdyn.cli.format import say
+
+BAR_INTERVAL = 0.5  # s between redraws of a bar
+
+
+def _bar(total: float, desc: str, unit: str, bar_format: Optional[str] = None) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, dynamic_ncols=True,
+                mininterval=BAR_INTERVAL, bar_format=bar_format)
+
+
+def announce_compile(kernels: Sequence[tuple[str, str]]) -> None:
+    """Say, before the work starts, that the ``kernels`` must be compiled first (an empty or
+    stale numba cache; :mod:`tetherdyn.jit_cache`); silent when they are cached."""
+    from tetherdyn.jit_cache import compile_notice
+
+    notice = compile_notice(kernels)
+    if notice is not None:
+        say(notice)
+
+
+class RunProgress:
+    """``callback(t, t_end)`` for ``simulate``: a tqdm bar in simulated seconds on stderr."""
+
+    FORMAT = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]"
+
+    def __init__(self, enabled: bool, label: str):
+        self.enabled = enabled
+        self.label = label
+        self.bar: Any = None
+
+    def __call__(self, t: float, t_end: float) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            self.bar = _bar(float(t_end), self.label, "s", self.FORMAT)
+        self.bar.total = float(t_end)
+        step = min(float(t), float(t_end)) - self.bar.n
+        if step > 0:
+            self.bar.update(step)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+class Phases:
+    """Progress of a command made of phases: ``phase(text)`` prints one line on stderr as
+    each starts (``tetherdyn: [i] text (t s so far)``), ``phase.detail(text)`` a step inside
+    it, so that no phase runs unannounced."""
+
+    def __init__(self) -> None:
+        self.started = time.perf_counter()
+        self.count = 0
+
+    def elapsed(self) -> float:
+        """Seconds since the command started."""
+        return time.perf_counter() - self.started
+
+    def __call__(self, text: str) -> None:
+        self.count += 1
+        self.detail(text)
+
+    def detail(self, text: str) -> None:
+        """A step inside the current phase."""
+        say(f"[{self.count}] {text} ({self.elapsed():.1f} s so far)")
+
+    def items(self, total: int, unit: str) -> "Items":
+        """Progress over ``total`` items of the current phase (:class:`Items`)."""
+        return Items(self, total, unit)
+
+    def done(self) -> None:
+        say(f"done in {self.elapsed():.1f} s")
+
+
+class Items:
+    """``items(text)`` as each of ``total`` items of a phase starts, ``items.close()`` at the
+    end: a tqdm bar when stderr is a terminal, else one :meth:`Phases.detail` line per item
+    (``unit i/total: text``, with the time left once an item has finished)."""
+
+    def __init__(self, phases: Phases, total: int, unit: str):
+        self.phases, self.total, self.unit = phases, total, unit
+        self.count = 0
+        self.started = time.perf_counter()
+        self.bar = _bar(total, unit + "s", unit) if sys.stderr.isatty() else None
+
+    def __call__(self, text: str) -> None:
+        if self.bar is not None:
+            if self.count:
+                self.bar.update()
+            self.bar.set_postfix_str(text)
+            self.count += 1
+            return
+        spent = time.perf_counter() - self.started
+        left = f", about {spent / self.count * (self.total - self.count):.0f} s left" if self.count else ""
+        self.count += 1
+        self.phases.detail(f"{self.unit} {self.count}/{self.total}: {text}{left}")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.update(self.count - self.bar.n)
+            self.bar.close()
+            self.bar = None
