@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from tetherdyn.io import build_dataset, read_dataset, write_dataset, write_json_atomic
+from tetherdyn.io import build_dataset, netcdf, read_dataset, write_dataset, write_json_atomic
 
 SCENARIO_TOML = '''name = "test – 2 km"
 [tether]
@@ -126,7 +126,7 @@ def test_read_missing_file(tmp_path):
         read_dataset(tmp_path / "missing.nc")
 
 
-def _failing_to_netcdf(self, path, *args, **kwargs):
+def _failing_write(ds, path):
     with open(path, "wb") as fh:  # a partial file, then the write fails
         fh.write(b"CDF\x01 partial")
     raise RuntimeError("disk full")
@@ -137,7 +137,7 @@ def test_write_is_atomic(tmp_path, monkeypatch, old_file):
     target = tmp_path / "run.nc"
     if old_file:
         target.write_bytes(b"old results")
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", _failing_to_netcdf)
+    monkeypatch.setattr(netcdf, "write", _failing_write)
     with pytest.raises(RuntimeError, match="disk full"):
         write_dataset(make_dataset(), target)
     assert os.listdir(tmp_path) == (["run.nc"] if old_file else [])
@@ -224,15 +224,15 @@ def test_write_json_atomic(tmp_path, monkeypatch):
 KILLED_WRITER = """
 import sys, time
 import xarray as xr
-from tetherdyn.io import results
+from tetherdyn.io import netcdf, results
 
-def slow(self, path, *args, **kwargs):
+def slow(ds, path):
     with open(path, "wb") as fh:  # a big partial file, then the process is killed
         fh.write(b"CDF" + bytes(10 ** 6))
     print("writing", flush=True)
     time.sleep(600)
 
-xr.Dataset.to_netcdf = slow
+netcdf.write = slow
 results.write_dataset(xr.Dataset(), sys.argv[1])
 """
 
@@ -263,3 +263,42 @@ def test_temp_file_of_a_killed_write_is_removed_by_the_next_write(tmp_path):
     write_dataset(make_dataset(), tmp_path / "next.nc")
     assert _hidden(tmp_path) == [live.name]
     assert not (tmp_path / "big.nc").exists()
+
+
+def test_netcdf_write_matches_to_netcdf(tmp_path):
+    """tetherdyn's writer (xarray's netCDF4 store, dask hidden) gives the file that
+    ``Dataset.to_netcdf`` gives: the same variables, attributes and encodings on reading."""
+    ds = make_dataset(extra_vars={"flag": (("time",), np.arange(5) % 2 == 0, {})},
+                      extra_attrs={"n_elements": 4, "gust": True})
+    ds.to_netcdf(tmp_path / "xarray.nc", engine="netcdf4")
+    write_dataset(ds, tmp_path / "ours.nc")
+    theirs, ours = (read_dataset(tmp_path / name) for name in ("xarray.nc", "ours.nc"))
+    xr.testing.assert_identical(ours, theirs)
+    for name in ours.variables:
+        assert ({k: repr(v) for k, v in ours[name].encoding.items() if k != "source"}  # NaN fill
+                == {k: repr(v) for k, v in theirs[name].encoding.items() if k != "source"}), name
+
+
+def test_read_and_write_do_not_load_dask(tmp_path):
+    """A process that writes and reads a result does not import dask.array or distributed
+    (about 1 s of start-up), and can still import dask.array afterwards."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("dask.array")
+    script = """
+import sys
+import numpy as np, xarray as xr
+from tetherdyn.io import read_dataset, write_dataset
+ds = xr.Dataset({"a": (("time",), np.arange(3.0))}, coords={"time": np.arange(3.0)})
+write_dataset(ds, sys.argv[1])
+back = read_dataset(sys.argv[1])
+assert float(back["a"].sum()) == 3.0
+print(sorted(m for m in ("dask.array", "distributed") if sys.modules.get(m) is not None))
+import dask.array
+from xarray.namedarray.pycompat import array_type
+print(array_type("dask") == (dask.array.Array,))
+"""
+    out = subprocess.run([sys.executable, "-c", script, str(tmp_path / "r.nc")], capture_output=True,
+                         text=True, check=True).stdout.split("\n")
+    assert out[0] == "[]" and out[1] == "True", out

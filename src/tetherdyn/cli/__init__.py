@@ -27,6 +27,11 @@ from tetherdyn.cli.format import say
 from tetherdyn.cli.parser import TRACEBACK_ENV, build_parser
 from tetherdyn.errors import ScenarioError, TetherdynError
 
+# The commands' dense linear algebra (eigenvalues, Riccati, matrix exponentials) is on matrices
+# of a few hundred rows, where BLAS threads cost more than they give (``tetherdyn modes vhatb``:
+# 4.7 s -> 3.6 s of CPU with one thread); set before numpy loads, a user's own setting wins.
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
 EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 EXIT_INTERNAL = 3  # an exception tetherdyn did not raise on purpose: a bug
@@ -69,6 +74,8 @@ def _sigterm_as_interrupt() -> Iterator[list[signal.Signals]]:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the CLI with ``argv`` (default ``sys.argv[1:]``); returns the exit code (module
     docstring). A KeyboardInterrupt's message, if any, says what was kept."""
+    for name, value in BLAS_THREADS.items():
+        os.environ.setdefault(name, value)
     args = None
     with _sigterm_as_interrupt() as received:
         try:

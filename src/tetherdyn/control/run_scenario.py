@@ -10,7 +10,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from tetherdyn.control.closed_loop import controller_for
 from tetherdyn.model.extensible import build_model
 from tetherdyn.scenarios.schema import Scenario
 from tetherdyn.solvers.simulate import SimulationResult, simulate
@@ -25,6 +24,8 @@ def run(scenario: Scenario | str | Path, *, gain_file: Path | None = None,
     scenario = as_scenario(scenario)
     control_on = scenario.control is not None and scenario.control.enabled
     if options.get("controller") is None and (control_on or gain_file is not None):
+        from tetherdyn.control.closed_loop import controller_for  # noqa: PLC0415 (start-up of open-loop runs)
+
         options["model"] = options.get("model") or build_model(scenario)
         options["controller"] = controller_for(scenario, options["model"], gain_file=gain_file)
     return simulate(scenario, **options)

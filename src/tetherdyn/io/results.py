@@ -34,6 +34,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from tetherdyn.io import netcdf
+
 STATUSES = ("completed", "failed", "interrupted")
 XYZ = ("x", "y", "z")
 
@@ -180,7 +182,7 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     Parent directories are created. The data go to a temporary file in the same
     directory, which replaces the target only once complete (``os.replace``).
     """
-    return _atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"))
+    return _atomic_write(Path(path), lambda tmp: netcdf.write(ds, tmp))
 
 
 def read_dataset(path) -> xr.Dataset:
@@ -188,7 +190,7 @@ def read_dataset(path) -> xr.Dataset:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no tetherdyn results file at {path}")
-    return xr.load_dataset(path, engine="netcdf4")
+    return netcdf.load(path)
 
 
 def write_json_atomic(obj, path) -> Path:
