@@ -9,6 +9,11 @@ eig(A' - B' K) [1/s], the spectral radius of the sampled loop at the control int
 the simultaneous input disk margin, and the linear gust performance (open loop vs closed
 loop, :func:`tetherdyn.control.performance.linear_gust_table`); optionally (``nonlinear``)
 the nonlinear gust runs of :func:`tetherdyn.control.closed_loop.compare_open_closed`.
+
+Reuse: the nominal plant is the design's own linear model when the caller has it, and each
+off-nominal steady state starts from the nominal equilibrium (a neighbouring state: Newton
+converges in a few iterations, without the continuous-cable start); the steady solver falls
+back to its own starts if that one fails.
 """
 from __future__ import annotations
 
@@ -17,7 +22,6 @@ from typing import Callable
 import numpy as np
 
 from tetherdyn.control.closed_loop import compare_open_closed
-from tetherdyn.control.lqr import linear_model_of
 from tetherdyn.control.performance import CASES as GUST_CASES
 from tetherdyn.control.performance import gust_scenario
 from tetherdyn.errors import ScenarioError
@@ -74,26 +78,54 @@ def evaluate_plant(lm, design, interval: float) -> dict:
             "gusts": linear_gust_table(lm, design.K, interval, plant=plant)}
 
 
+def plant_model(scenario, start=None):
+    """(linear model, steady state) of ``scenario`` about its steady state, the solve started
+    from the free coordinates ``start`` [m] when given (then the solver's own starts)."""
+    from tetherdyn.model.extensible import build_model  # noqa: PLC0415
+    from tetherdyn.solvers.linearize import linearize  # noqa: PLC0415
+    from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
+
+    model = build_model(scenario)
+    steady = solve_steady(model, start)
+    return linearize(model, steady=steady), steady
+
+
+def plants(cases=CASES) -> list[tuple[str, str | None, str | None, float]]:
+    """(label, parameter, mode, value) of each plant, the nominal first."""
+    return [("nominal", None, None, 1.0)] + [(label, p, mode, v) for label, p, mode, vals in cases
+                                             for v in vals]
+
+
+def robustness_steps(cases=CASES, nonlinear: bool = False) -> int:
+    """How many times :func:`robustness_table` calls ``progress``."""
+    return len(plants(cases)) * (1 + (len(GUST_CASES) if nonlinear else 0))
+
+
 def robustness_table(scenario, design, *, interval: float = 1.0, nonlinear: bool = False,
-                     duration: float = 1200.0, cases=CASES,
+                     duration: float = 1200.0, cases=CASES, nominal=None,
                      progress: Callable[[str], None] | None = None) -> list[dict]:
     """One row per plant (the nominal first): the case, its value and :func:`evaluate_plant`
-    (plus ``nonlinear`` gust comparisons when asked). ``progress(text)``, if given, is
-    called as each plant (and each of its nonlinear gust runs) starts."""
+    (plus ``nonlinear`` gust comparisons when asked). ``nominal`` is the design's (linear
+    model, steady state), if known. ``progress(text)``, if given, is called as each plant
+    (and each of its nonlinear gust runs) starts: :func:`robustness_steps` times."""
     report = progress or (lambda text: None)
-
-    plants = [("nominal", None, None, 1.0)] + [(label, p, mode, v) for label, p, mode, vals in cases
-                                               for v in vals]
     rows = []
-    for i, (label, parameter, mode, value) in enumerate(plants, start=1):
-        report(f"plant {i}/{len(plants)}: {label}" + ("" if parameter is None else f" = {value:g}"))
-        sc = scenario if parameter is None else off_nominal(scenario, parameter, mode, value)
-        lm = linear_model_of(sc)
+    start = None
+    for label, parameter, mode, value in plants(cases):
+        name = label + ("" if parameter is None else f" = {value:g}")
+        report(name)
+        if parameter is None:
+            lm, steady = nominal if nominal is not None else plant_model(scenario)
+            sc = scenario
+            start = steady.q if steady.converged else None
+        else:
+            sc = off_nominal(scenario, parameter, mode, value)
+            lm, _ = plant_model(sc, start)
         row = {"case": label, "value": value, **evaluate_plant(lm, design, interval)}
         if nonlinear:
             row["nonlinear"] = {}
             for case in GUST_CASES:
-                report(f"plant {i}/{len(plants)}: nonlinear gust run '{case}'")
+                report(f"{name}: nonlinear gust run '{case}'")
                 result = compare_open_closed(gust_scenario(sc, case, duration=duration), design,
                                              interval=interval)
                 row["nonlinear"][case] = {k: v for k, v in result.items() if k.endswith("_pct")}

@@ -74,17 +74,27 @@ def cmd_control(args: argparse.Namespace) -> int:
     from tetherdyn.control.margins import design_margins
     from tetherdyn.control.performance import SampledPlant, linear_gust_table
     from tetherdyn.jit_cache import MODEL_KERNELS
+    from tetherdyn.model.extensible import build_model
     from tetherdyn.scenarios.loader import scenario_to_toml
     from tetherdyn.scenarios.schema import Control
+    from tetherdyn.solvers.linearize import linearize
+    from tetherdyn.solvers.steady import solve_steady
 
     announce_compile(MODEL_KERNELS)
     control = scenario.control or Control()
     weights = read_weights(args.weights) if args.weights else control.weights
     phase = Phases()
-    phase("steady state, linearisation and LQR design")
-    lm, design = design_for_scenario(scenario, weights)
+    phase("steady state")
+    model = build_model(scenario)
+    steady = solve_steady(model)
+    phase("linearisation")
+    lm = linearize(model, steady=steady)
+    phase("LQR design (Riccati)")
+    lm, design = design_for_scenario(scenario, weights, linear_model=lm)
     save_design(design, out, scenario_to_toml(scenario))
-    phase("margins and linear gust responses")
+    phase("margins")
+    margins = design_margins(lm, design)
+    phase("linear gust responses")
     plant = SampledPlant.from_linear_model(lm, control.interval)
     report = {
         "scenario": scenario.name, "gain_file": str(out), "weights": design.weights,
@@ -94,16 +104,20 @@ def cmd_control(args: argparse.Namespace) -> int:
         "control_interval_s": control.interval,
         "sampled_spectral_radius": plant.closed_loop_radius(design.K),
         "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
-        "margins": design_margins(lm, design),
+        "margins": margins,
         "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant),
     }
     if args.robustness:
-        from tetherdyn.control.robustness import flat_rows, robustness_table
+        from tetherdyn.control.robustness import flat_rows, robustness_steps, robustness_table
 
         phase("robustness on the off-nominal plants" + (" (linear and nonlinear)" if args.nonlinear else ""))
-        report["robustness"] = flat_rows(robustness_table(scenario, design, interval=control.interval,
-                                                          nonlinear=args.nonlinear,
-                                                          progress=phase.detail))
+        items = phase.items(robustness_steps(nonlinear=args.nonlinear), "plant" if not args.nonlinear else "step")
+        try:
+            rows = robustness_table(scenario, design, interval=control.interval, nonlinear=args.nonlinear,
+                                    nominal=(lm, steady), progress=items)
+        finally:
+            items.close()
+        report["robustness"] = flat_rows(rows)
     if args.tradeoff:
         from tetherdyn.control.tradeoff import tradeoff_table
 
