@@ -38,6 +38,7 @@ test-fuzz: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
+	$(BIN)/python benchmarks/bench_startup.py
 
 # tetherdyn and MoorDyn side by side on the peer cases (benchmarks/peers.py, one table).
 # MoorDyn lives in its own .peers-venv, made here if missing; it is never a dependency of
