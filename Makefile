@@ -34,7 +34,7 @@ test-slow: $(STAMP)
 
 # Property-based fuzzing of the CLI inputs, long profile (`make test` runs the fast one).
 test-fuzz: $(STAMP)
-	TETHERDYN_FUZZ=long $(BIN)/python -m pytest -q -n 2 tests/test_fuzz.py --hypothesis-show-statistics
+	TETHERDYN_FUZZ=long $(BIN)/python -m pytest -q -n 2 tests/cli/test_fuzz.py --hypothesis-show-statistics
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py

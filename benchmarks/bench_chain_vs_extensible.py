@@ -1,6 +1,6 @@
 """Wall time of the inextensible chain and of the extensible model at rising EA.
 
-The comparison cases of tests/test_extensible_vs_inextensible.py (``--quick``: 5
+The comparison cases of tests/model/test_extensible_vs_inextensible.py (``--quick``: 5
 elements) or the built-in scenarios hanging-chain (20 elements) and lab-balloon (10
 elements) (default), 10 first-mode periods each, static strains 1e-2, 1e-3, 1e-4 (or
 ``--strains``), tolerances rtol = 1e-7, atol_position = 1e-9. Prints one table row per

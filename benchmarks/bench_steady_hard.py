@@ -1,7 +1,7 @@
 """Newton iterations and wall time of the steady solve on the hard cases (issue 17).
 
 MoorPy's suspended catenary cases 3-9 and the mirror of 5 (inputs and scenario of
-tests/test_catenary_peer.py) at N = 50, 200, 800, our own U-shaped and buoyant lines at
+tests/solvers/test_catenary_peer.py) at N = 50, 200, 800, our own U-shaped and buoyant lines at
 N = 40, 160, the 23 km sea-skimming vhatb tether (N = 50) and, for reference, the 20 km
 vhatb. Each row: the start that converged, the Newton iterations over all starts and
 continuation steps, the median wall time of ``--repeat`` solves (``solve_steady`` alone,
@@ -21,7 +21,7 @@ import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "solvers"))
 
 from test_catenary_peer import CASES, OWN, catenary_scenario  # noqa: E402
 from tetherdyn.model.extensible import build_model  # noqa: E402

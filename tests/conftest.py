@@ -1,5 +1,12 @@
 """Shared fixtures: winds (uniform, veering table, power law, with a tapered gust), the
-two atmospheres, and a central-difference helper for the derivative-block tests."""
+two atmospheres, the small scenarios of ``scenario_factory``, and a central-difference helper
+for the derivative-block tests.
+
+The folders mirror the packages of ``src/tetherdyn`` (physics, environment, scenarios, model,
+numerics, io, solvers, control, analysis, energy, plotting, validation, study, cli). Tests that
+take more than about 20 s are marked ``@pytest.mark.slow``: ``make test`` leaves them out
+(``addopts = "-m 'not slow'"`` in pyproject.toml), ``make test-slow`` runs them.
+"""
 from __future__ import annotations
 
 import math
@@ -7,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from scenario_factory import hanging_chain, tethered_balloon
 from tetherdyn.environment.atmosphere import Atmosphere
 from tetherdyn.environment.wind import WIND_POWER, WindField, read_wind_csv, resolve_wind_table
 from tetherdyn.physics.records import Air
@@ -43,6 +51,18 @@ def wind(request) -> WindField:
 @pytest.fixture(params=["ussa1976", "constant"])
 def atmosphere(request) -> Atmosphere:
     return Atmosphere(request.param)
+
+
+@pytest.fixture
+def balloon_scenario():
+    """``tethered_balloon(**changes)``: a 100 m tether under a 6 m balloon in still air."""
+    return tethered_balloon
+
+
+@pytest.fixture
+def chain_scenario():
+    """``hanging_chain(**changes)``: the small hanging-chain scenario."""
+    return hanging_chain
 
 
 def air_record(atmosphere: Atmosphere, wind: WindField) -> Air:

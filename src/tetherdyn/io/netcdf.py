@@ -11,7 +11,7 @@ datasets hold numpy arrays. So:
 - :func:`write` goes through xarray's netCDF4 store with the netCDF4 library's lock (the
   scheduler question only picks a lock for dask-chunked data). Its files are those of
   ``Dataset.to_netcdf(engine="netcdf4")``
-  (``tests/test_results_io.py::test_netcdf_write_matches_to_netcdf``).
+  (``tests/io/test_results_io.py::test_netcdf_write_matches_to_netcdf``).
 """
 from __future__ import annotations
 

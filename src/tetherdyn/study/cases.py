@@ -12,7 +12,7 @@ is a smooth +5 m/s rise of the whole profile along x over 60 s, then held.
 
 The runs use the default integrator (the native Radau IIA of tetherdyn.solvers.simulate): at its
 default tolerances the peak increase of the maximum stress in a vhatb gust agrees with DOP853
-at rtol 1e-10 to about 1 % (tests/test_integration_accuracy.py), whereas the SciPy solvers at
+at rtol 1e-10 to about 1 % (tests/numerics/test_integration_accuracy.py), whereas the SciPy solvers at
 the same tolerances put tens of MPa of noise on the sampled stress (docs/performance.md).
 """
 from __future__ import annotations

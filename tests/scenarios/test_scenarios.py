@@ -124,7 +124,7 @@ def test_builtin_values_as_specified():
 
     v = load_scenario("vhatb")
     # below the ~21.4 km still-air limit of vhatb-facts §10; the exact value is the
-    # target-altitude solver's, checked in tests/test_steady.py
+    # target-altitude solver's, checked in tests/solvers/test_steady.py
     assert 20000.0 < v.tether.length < 21400.0
     assert v.balloon.diameter == 315.0
     assert v.environment.wind.profile == "table"

@@ -7,8 +7,8 @@ import control
 import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
-
 from test_lqr import toy_model
+
 from tetherdyn.control.lqr import design_lqr
 from tetherdyn.control.margins import (
     design_margins,

@@ -263,6 +263,7 @@ def test_build_report_from_a_synthetic_study(tmp_path):
     """The whole document from a study record with synthetic runs: every section, the ship
     and settling checks in the summary, the figures and the 3-D view embedded."""
     from test_plotting import ship_run
+
     from tetherdyn.io import write_dataset
     from tetherdyn.scenarios.schema import Ship
     from tetherdyn.study.metrics import critical_parameters

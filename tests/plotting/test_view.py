@@ -9,8 +9,8 @@ import shutil
 
 import numpy as np
 import pytest
-
 from test_plotting import ship_run
+
 from tetherdyn.cli import main
 from tetherdyn.io import write_dataset
 from tetherdyn.plotting.view3d import view_data, write_view
