@@ -34,12 +34,13 @@ test-slow: $(STAMP)
 
 # Property-based fuzzing of the CLI inputs, long profile (`make test` runs the fast one).
 test-fuzz: $(STAMP)
-	TETHERDYN_FUZZ=long $(BIN)/python -m pytest -q -n 2 tests/test_fuzz.py --hypothesis-show-statistics
+	TETHERDYN_FUZZ=long $(BIN)/python -m pytest -q -n 2 tests/cli/test_fuzz.py --hypothesis-show-statistics
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_turbulence.py
+	$(BIN)/python benchmarks/bench_startup.py
 
 # tetherdyn and MoorDyn side by side on the peer cases (benchmarks/peers.py, one table).
 # MoorDyn lives in its own .peers-venv, made here if missing; it is never a dependency of

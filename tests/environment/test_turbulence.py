@@ -236,8 +236,8 @@ def test_analytic_jacobian_with_turbulence_equals_central_differences():
     """The integrator's banded Jacobian of a moving balloon-tether state in generated
     turbulence (tether shear and balloon fluid inertia included) against central differences
     of the right-hand side."""
+    from numerics.test_jacobian import _central, _dense  # noqa: PLC0415
     from scenario_factory import tethered_balloon  # noqa: PLC0415
-    from test_jacobian import _central, _dense  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.numerics.banded import band_half_width  # noqa: PLC0415
     from tetherdyn.numerics.jacobian import (  # noqa: PLC0415

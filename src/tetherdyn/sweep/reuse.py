@@ -8,7 +8,7 @@ scenarios differ only in ``environment.gusts``, ``simulation.duration`` /
 ``output_interval`` / ``checkpoint_interval`` or ``control.enabled`` share one start
 (:func:`start_key`), computed by the same functions ``simulate`` calls for the first of them;
 :func:`simulate_reusing` then gives the results of ``simulate(scenario)`` bit for bit
-(tests/test_sweep.py) at the cost of the integration alone. A vhatb run at N = 50 spends
+(tests/sweep/test_sweep.py) at the cost of the integration alone. A vhatb run at N = 50 spends
 seconds in the steady state and tens of seconds in the design, against a fraction of a second
 of integration for a short gust run.
 """

@@ -2,21 +2,19 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from tetherdyn.cli import (
-    Phases,
+from tetherdyn.cli.format import format_table, print_json
+from tetherdyn.cli.options import (
     add_scenario_arguments,
-    announce_compile,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
+from tetherdyn.cli.progress import Phases, announce_compile
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 ROBUSTNESS_COLUMNS = ["case", "value", "max_real_pole", "sampled_gap", "disk_margin",
@@ -86,22 +84,6 @@ def read_weights(path: Path):
     return validate_table(ControlWeights, data, label, "the weights")
 
 
-def format_table(rows: list[dict], columns: list[str]) -> str:
-    """Plain-text table of ``columns`` (numbers to 4 significant digits)."""
-    def fmt(v) -> str:
-        if v is None:
-            return "-"
-        if isinstance(v, float):
-            return "nan" if math.isnan(v) else ("inf" if math.isinf(v) else f"{v:.4g}")
-        return str(v)
-
-    cells = [[fmt(r.get(c, "")) for c in columns] for r in rows]
-    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(columns, widths))]
-    lines += ["  ".join(v.rjust(w) for v, w in zip(row, widths)) for row in cells]
-    return "\n".join(lines)
-
-
 def variant_overrides(args: argparse.Namespace) -> list[str]:
     """``--set`` items of the --integral, --lqg, --sensors and --mpc options (validated by the
     schema with the rest of the scenario)."""
@@ -136,17 +118,27 @@ def cmd_control(args: argparse.Namespace) -> int:
     from tetherdyn.control.margins import design_margins
     from tetherdyn.control.performance import SampledPlant, linear_gust_table
     from tetherdyn.jit_cache import MODEL_KERNELS
+    from tetherdyn.model.build import build_model
     from tetherdyn.scenarios.loader import scenario_to_toml
     from tetherdyn.scenarios.schema import Control
+    from tetherdyn.solvers.linearize import linearize
+    from tetherdyn.solvers.steady import solve_steady
 
     announce_compile(MODEL_KERNELS)
     control = scenario.control or Control()
     weights = read_weights(args.weights) if args.weights else control.weights
     phase = Phases()
-    phase("steady state, linearisation and LQR design")
-    lm, design = design_for_scenario(scenario, weights)
+    phase("steady state")
+    model = build_model(scenario)
+    steady = solve_steady(model)
+    phase("linearisation")
+    lm = linearize(model, steady=steady)
+    phase("LQR design (Riccati)")
+    lm, design = design_for_scenario(scenario, weights, linear_model=lm)
     save_design(design, out, scenario_to_toml(scenario))
-    phase("margins and linear gust responses")
+    phase("margins")
+    margins = design_margins(lm, design)
+    phase("linear gust responses")
     plant = SampledPlant.from_linear_model(lm, control.interval)
     report = {
         "scenario": scenario.name, "gain_file": str(out), "weights": design.weights,
@@ -156,7 +148,7 @@ def cmd_control(args: argparse.Namespace) -> int:
         "control_interval_s": control.interval,
         "sampled_spectral_radius": plant.closed_loop_radius(design.K),
         "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
-        "margins": design_margins(lm, design),
+        "margins": margins,
         "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral),
     }
     if design.integral is not None:
@@ -169,12 +161,16 @@ def cmd_control(args: argparse.Namespace) -> int:
         phase("output feedback and MPC")
         report.update(variant_report(scenario, lm, design, plant))
     if args.robustness:
-        from tetherdyn.control.robustness import flat_rows, robustness_table
+        from tetherdyn.control.robustness import flat_rows, robustness_steps, robustness_table
 
         phase("robustness on the off-nominal plants" + (" (linear and nonlinear)" if args.nonlinear else ""))
-        report["robustness"] = flat_rows(robustness_table(scenario, design, interval=control.interval,
-                                                          nonlinear=args.nonlinear,
-                                                          progress=phase.detail))
+        items = phase.items(robustness_steps(nonlinear=args.nonlinear), "plant" if not args.nonlinear else "step")
+        try:
+            rows = robustness_table(scenario, design, interval=control.interval, nonlinear=args.nonlinear,
+                                    nominal=(lm, steady), progress=items)
+        finally:
+            items.close()
+        report["robustness"] = flat_rows(rows)
     if args.tradeoff:
         from tetherdyn.control.tradeoff import tradeoff_table
 

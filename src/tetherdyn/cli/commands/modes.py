@@ -5,16 +5,16 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from tetherdyn.cli import (
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.options import (
     add_scenario_arguments,
-    announce_compile,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
+from tetherdyn.cli.progress import announce_compile
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 SEARCHED_PER_KIND = 6  # modes computed per mode listed: the axial ones lie far up the spectrum
@@ -73,10 +73,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     doc: dict = {"scenario": scenario.name}
     text = []
     for wind in conditions:
-        try:
-            ms = modes(scenario, SEARCHED_PER_KIND * args.count, wind=wind)
-        except ValueError as exc:
-            raise ScenarioError(f"scenario {scenario.name!r}: {exc}") from None
+        ms = modes(scenario, SEARCHED_PER_KIND * args.count, wind=wind)
         tables = mode_tables(ms, args.count)
         entry = {**dataclasses.asdict(tables), "warnings": ms.warnings}
         if wind in outs:

@@ -98,6 +98,7 @@ def test_controller_matrices_reproduce_the_step_functions():
     """The state-space controller used for the margins equals the running estimator's steps
     followed by u = -K x^ (one delay interval, an oscillator)."""
     from test_kalman import oscillator_lqg
+
     from tetherdyn.control.lqg import advance_step, estimate_step, initial_state
 
     lqg = oscillator_lqg(1)

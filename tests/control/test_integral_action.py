@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from test_lqr import toy_model
+
 from tetherdyn.control.integral import (
     IntegralGains,
     Integrators,

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_ship_input import ship_case
 
 from scenario_factory import tethered_balloon
-from test_ship_input import ship_case
 from tetherdyn.control.comparison import VARIANTS, compare_inputs
 from tetherdyn.control.cross_wind import held_offset
 from tetherdyn.errors import ScenarioError

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg as sla
-
 from test_lqr import ship_on_water
+
 from tetherdyn.control.closed_loop import ShipLimits
 from tetherdyn.control.lqr import design_lqr
 from tetherdyn.control.mpc import MpcLaw, build_problem, sampled_cost
