@@ -103,9 +103,11 @@ def test_bad_sweep_exits_2_before_any_run(tmp_path, capsys, argv, words):
     assert not out.exists()
 
 
-def test_seeds_are_refused_while_the_schema_has_no_turbulence_seed(tmp_path, capsys):
-    if spec.schema_has(spec.SEED_KEY):
-        pytest.skip("continuous turbulence is in the schema: --seeds varies its seed")
-    assert main(["sweep", "hanging-chain", "--seeds", "2", "--out", str(tmp_path / "o")]) == 2
-    assert "environment.turbulence.seed" in capsys.readouterr().err
-    assert not (tmp_path / "o").exists()
+def test_seeds_set_the_turbulence_seed_of_every_point():
+    """--seeds N: each point once per seed 0..N-1 under environment.turbulence.seed, and the
+    scenarios it makes validate (the key exists in the schema)."""
+    from tetherdyn.scenarios.loader import load_scenario
+
+    runs = design.expand([{"tether.elements": 4}], seeds=3)
+    assert [r[spec.SEED_KEY] for r in runs] == [0, 1, 2]
+    assert load_scenario("hanging-chain", runs[2]).environment.turbulence.seed == 2

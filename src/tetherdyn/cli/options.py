@@ -107,10 +107,10 @@ def _can_create_in(folder: Path) -> bool:
 
 @contextlib.contextmanager
 def about_option(option: str, value: Any = None) -> Iterator[None]:
-    """A ValueError that the library raises about a value the user gave on the command line
-    becomes a ScenarioError naming the option (and the value): bad input, exit code 2."""
+    """A ValueError or ScenarioError that the library raises about a value the user gave on the
+    command line becomes a ScenarioError naming the option (and the value): bad input, exit 2."""
     try:
         yield
-    except ValueError as exc:
+    except (ValueError, ScenarioError) as exc:
         given = "" if value is None else f" = {value}"
         raise ScenarioError(f"{option}{given}: {exc}") from None

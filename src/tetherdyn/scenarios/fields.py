@@ -101,11 +101,11 @@ class Values:
                 node = getattr(node, name)
             else:
                 raise _Unknown
-            model = _model_of(field)
+            model = model_of(field)
         return node.value if isinstance(node, Enum) else node
 
 
-def _model_of(field: Any) -> Optional[type[BaseModel]]:
+def model_of(field: Any) -> Optional[type[BaseModel]]:
     stack = [field.annotation] if field is not None else []
     while stack:
         tp = stack.pop()

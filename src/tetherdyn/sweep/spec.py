@@ -18,9 +18,8 @@ from typing import Any, Optional
 from tetherdyn import __version__
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.loader import load_scenario, parse_override, scenario_to_toml
-from tetherdyn.scenarios.schema import Scenario, _model_of
 
-SEED_KEY = "environment.turbulence.seed"  # what --seeds sets, once the schema has it
+SEED_KEY = "environment.turbulence.seed"  # what --seeds sets
 CONTROL_KEY = "control.enabled"  # what --open-and-closed sets
 
 
@@ -126,25 +125,6 @@ def resolve(spec: SweepSpec) -> list[Task]:
         raise ScenarioError(f"sweep of {spec.scenario!r}: {bad} of {len(spec.points)} runs are not "
                             "valid scenarios", problems)
     return tasks
-
-
-def schema_has(key: str) -> bool:
-    """Whether the scenario schema has the dotted table key ``key`` (no array indices)."""
-    model: Any = Scenario
-    for name in key.split("."):
-        fields = getattr(model, "model_fields", None)
-        if fields is None or name not in fields:
-            return False
-        model = _model_of(fields[name])
-    return True
-
-
-def require_seed_key() -> None:
-    """Refuse ``--seeds`` while the schema has no turbulence seed."""
-    if not schema_has(SEED_KEY):
-        raise ScenarioError(f"--seeds: this tetherdyn's scenarios have no {SEED_KEY} key (continuous "
-                            "turbulence is not available yet), so there is nothing to seed",
-                            ["allowed: a sweep without --seeds"])
 
 
 def read_list(path: Path) -> list[dict]:

@@ -6,16 +6,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from tetherdyn.cli import (
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.options import (
     add_scenario_arguments,
     check_output,
-    command,
     default_output,
     load_from_args,
     output_path,
-    print_json,
 )
-from tetherdyn.cli.commands.study import _sigterm_as_interrupt as sigterm_as_interrupt
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 
@@ -55,8 +54,6 @@ def sweep_points(args: argparse.Namespace) -> list[dict]:
 
     if args.list is not None and (args.vary or args.lhs is not None):
         raise ScenarioError("--list gives the runs itself: use it without --vary and --lhs")
-    if args.seeds is not None:
-        spec.require_seed_key()
     if args.list is not None:
         points = spec.read_list(args.list)
     else:
@@ -90,15 +87,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     out = check_output("--out", args.out or default_output(base.name, "-sweep"), folder=True,
                        default=args.out is None)
     store = Store(out)
-    with sigterm_as_interrupt() as received:
-        try:
-            records, ran = run_sweep(tasks, store, ClusterOptions(args.scheduler, args.workers),
-                                     progress=not args.no_progress)
-        except Interrupted as exc:
-            print(f"tetherdyn: interrupted by {received[0] if received else 'SIGINT'}: {exc.finished} of "
-                  f"{exc.total} runs finished and kept in {store.runs}; the same command resumes",
-                  file=sys.stderr)
-            return 130
+    try:  # Ctrl-C and SIGTERM (tetherdyn.cli.main) stop the cluster; finished runs stay stored
+        records, ran = run_sweep(tasks, store, ClusterOptions(args.scheduler, args.workers),
+                                 progress=not args.no_progress)
+    except Interrupted as exc:
+        raise KeyboardInterrupt(f"{exc.finished} of {exc.total} runs finished and kept in "
+                                f"{store.runs}; the same command resumes") from None
     paths = store.write_outputs(records)
     failed = [r for r in records if r.status != "completed"]
     unique = len({t.run_id for t in tasks})

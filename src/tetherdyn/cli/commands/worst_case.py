@@ -4,18 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 
-from tetherdyn.cli import (
-    add_scenario_arguments,
-    check_output,
-    command,
-    default_output,
-    load_from_args,
-    print_json,
-)
-from tetherdyn.cli.commands.study import _sigterm_as_interrupt as sigterm_as_interrupt
 from tetherdyn.cli.commands.sweep import add_cluster_arguments
+from tetherdyn.cli.format import print_json
+from tetherdyn.cli.options import add_scenario_arguments, check_output, default_output, load_from_args
+from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
 
@@ -111,16 +104,14 @@ def cmd_worst_case(args: argparse.Namespace) -> int:
     setup, has_control = _setup(args, scenario)
     store = Store(out)
     bar = Progress(None, enabled=not args.no_progress, label="worst-case runs")
-    with sigterm_as_interrupt() as received:
-        try:
-            with dask_client(ClusterOptions(args.scheduler, args.workers)) as client:
-                result = find_worst(setup, Runner(client, store, bar), has_control)
-        except KeyboardInterrupt:
-            print(f"tetherdyn: interrupted by {received[0] if received else 'SIGINT'}: the runs finished "
-                  f"are kept in {store.runs}; the same command resumes", file=sys.stderr)
-            return 130
-        finally:
-            bar.close()
+    try:  # Ctrl-C and SIGTERM (tetherdyn.cli.main) stop the cluster; finished runs stay stored
+        with dask_client(ClusterOptions(args.scheduler, args.workers)) as client:
+            result = find_worst(setup, Runner(client, store, bar), has_control)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"the runs finished are kept in {store.runs}; "
+                                "the same command resumes") from None
+    finally:
+        bar.close()
     doc = write_search(result, setup, store)
     write_json_atomic(doc, out / "worst.json")
     if args.json:
