@@ -236,10 +236,9 @@ def test_analytic_jacobian_with_turbulence_equals_central_differences():
     """The integrator's banded Jacobian of a moving balloon-tether state in generated
     turbulence (tether shear and balloon fluid inertia included) against central differences
     of the right-hand side."""
-    from numerics.test_jacobian import _central, _dense  # noqa: PLC0415
+    from numerics.test_jacobian import assert_analytic_matches_differences, perturbed  # noqa: PLC0415
     from scenario_factory import tethered_balloon  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
-    from tetherdyn.numerics.banded import band_half_width  # noqa: PLC0415
     from tetherdyn.numerics.jacobian import (  # noqa: PLC0415
         acceleration_jacobian_analytic,
         analytic_jacobian_work,
@@ -256,19 +255,9 @@ def test_analytic_jacobian_with_turbulence_equals_central_differences():
     r, _ = model.nodes(0.0, st.state)
     spec = _spec(seed=3, cutoff_frequency=2.0, intensity_scale=5.0)
     model.wind_field = model.wind_field.with_turbulence(spec, r[:, 2], 20.0)
-    rng = np.random.default_rng(3)
-    y = st.state + np.concatenate([rng.normal(0, 0.05, model.n_dof),
-                                   rng.normal(0, 0.2, model.n_dof)])
-    reach = model.coupling_reach()
-    kb = band_half_width(model.dof, reach)
-    work = analytic_jacobian_work(model.n_nodes, model.n_dof, reach, kb)
+    y = perturbed(model, st.state)
     t = 3.01
-    acceleration_jacobian_analytic(t, y, model.kernel_args(), model.dof, reach, kb, work)
-    ref = _central(model, t, y)
-    n = model.n_dof
-    for mine, theirs in ((_dense(work[-2], kb), ref[:, :n]), (_dense(work[-1], kb), ref[:, n:])):
-        scale = np.max(np.abs(theirs))
-        assert np.max(np.abs(mine - theirs)) < 1e-6 * scale
+    reach, kb, work = assert_analytic_matches_differences(model, y, t)
     # and the turbulence is really there: the shear it adds changes the Jacobian
     plain = analytic_jacobian_work(model.n_nodes, model.n_dof, reach, kb)
     acceleration_jacobian_analytic(t, y, model.kernel_args(model.wind_field.without_gusts()),

@@ -62,16 +62,26 @@ def test_analytic_jacobian_equals_central_differences(bending, wind):
         setattr(sc.environment, key, value)
     model = build_model(sc)
     st = solve_steady(model)
-    rng = np.random.default_rng(3)
-    y = st.state + np.concatenate([rng.normal(0, 0.05, model.n_dof),
-                                   rng.normal(0, 0.2, model.n_dof)])
+    assert_analytic_matches_differences(model, perturbed(model, st.state), 3.0)
+
+
+def perturbed(model, state, seed: int = 3):
+    """``state`` with seeded random offsets: 0.05 m on positions, 0.2 m/s on velocities."""
+    rng = np.random.default_rng(seed)
+    return state + np.concatenate([rng.normal(0, 0.05, model.n_dof), rng.normal(0, 0.2, model.n_dof)])
+
+
+def assert_analytic_matches_differences(model, y, t):
+    """The banded analytic d(acc)/dq and d(acc)/dq' at (t, y) equal central differences to
+    1e-6 of their largest entry; returns (reach, band half-width, the Jacobian work arrays)."""
     reach = model.coupling_reach()
     kb = band_half_width(model.dof, reach)
     work = analytic_jacobian_work(model.n_nodes, model.n_dof, reach, kb)
-    acceleration_jacobian_analytic(3.0, y, model.kernel_args(), model.dof, reach, kb, work)
-    ref = _central(model, 3.0, y)
+    acceleration_jacobian_analytic(t, y, model.kernel_args(), model.dof, reach, kb, work)
+    ref = _central(model, t, y)
     n = model.n_dof
     for mine, theirs in ((_dense(work[-2], kb), ref[:, :n]), (_dense(work[-1], kb), ref[:, n:])):
         scale = np.max(np.abs(theirs))
         assert scale > 0
         assert np.max(np.abs(mine - theirs)) < 1e-6 * scale
+    return reach, kb, work

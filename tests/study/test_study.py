@@ -283,9 +283,9 @@ def test_quick_study_report_renders(quick_study):
     assert "<script src=" not in page  # plotly.js inlined: the 3-D views work offline
     assert all(base64.b64decode(i)[:8] == b"\x89PNG\r\n\x1a\n" for i in images)
     assert not re.search(r"\bnan\b", md.lower())  # missing values print as "-"
-    if study["control_status"] == "ok":  # the thesis comparison's column per input model
-        assert "thrust-anisotropic" in md
-        assert "To be completed" not in md.split("Comparison with the thesis")[-1]
+    assert "thrust-anisotropic" in md  # the thesis comparison's column per input model
+    assert "To be completed" not in md  # no placeholder left: the long-run line comes from data
+    assert "Long-run behaviour under a persistent wind change:** step" in md
     for name in ("stress_profile", "sensitivity", "history:vhatb-in-plane-jet",
                  "shape:vhatb-out-of-plane-jet:open"):
         assert name in study["figures"]

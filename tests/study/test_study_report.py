@@ -318,3 +318,20 @@ def test_build_report_from_a_synthetic_study(tmp_path):
     assert set(figs) >= {"stress_profile", "sensitivity", "bode", "history:vhatb-in-plane-jet",
                          "shape:vhatb-in-plane-jet:closed", "reductions"}
     assert (tmp_path / "views" / "vhatb-in-plane-jet.html").exists()
+
+
+def test_long_run_sentence_comes_from_the_step_record():
+    """The verdict's long-run line reads the closed-loop step run: its length, whether it
+    settled (and why not), its peaks."""
+    from tetherdyn.study.content import _long_run
+
+    record = {"shape": "step", "loop": "closed", "status": "completed", "case": "vhatb-step",
+              "title": "step of the whole profile", "sim_duration_s": 7200.0,
+              "ship_displacement_m": 537.2, "altitude_deviation_m": 82.04, "cut_short": False}
+    line = _long_run({"runs": [record]})
+    assert "7200 s" in line and "settled" in line and "537 m" in line and "82.0 m" in line
+    drifting = dict(record, cut_short=True, cut_short_reasons=["ship still moving at 0.3 m/s"],
+                    sim_duration_s=1020.0)
+    line = _long_run({"runs": [drifting]})
+    assert "NOT settled (ship still moving at 0.3 m/s)" in line and "1020 s" in line
+    assert "no closed-loop run" in _long_run({"runs": [dict(record, loop="open")]})

@@ -35,6 +35,7 @@ import numpy as np
 import xarray as xr
 
 from tetherdyn.io import netcdf
+from tetherdyn.physics.stresses import longitudinal_stress
 
 STATUSES = ("completed", "failed", "interrupted")
 XYZ = ("x", "y", "z")
@@ -123,8 +124,7 @@ def build_dataset(
         sbend = _checked(bending_stress, "bending_stress", (nt, n_nodes))
         data_vars["bending_stress"] = (("time", "node"), sbend, _attrs(
             "Pa", "node bending stress", "bending fibre stress M (d/2) / I at the node"))
-        abs_bend = np.abs(sbend)
-        longitudinal = sax + np.maximum(abs_bend[:, :-1], abs_bend[:, 1:])
+        longitudinal = longitudinal_stress(sax, sbend)
     data_vars["base_force"] = (("time", "xyz"), fbase, _attrs(
         "N", "force on the base", "force the tether exerts on the base (node 0)"))
     if balloon_position is not None:

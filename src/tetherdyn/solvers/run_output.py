@@ -13,6 +13,7 @@ from tetherdyn.io.results import build_dataset
 from tetherdyn.model.end_forces import end_force_series
 from tetherdyn.model.extensible import TetherModel
 from tetherdyn.numerics.samples import Recording
+from tetherdyn.physics.stresses import axial_stress
 
 
 @dataclass
@@ -68,7 +69,7 @@ def dataset(model: TetherModel, samples: Samples, stats: dict, status: str, mess
     from tetherdyn.scenarios.loader import scenario_to_toml  # noqa: PLC0415 (avoid an import cycle)
     return build_dataset(
         time=np.array(samples.time), position=position, velocity=np.array(samples.velocity),
-        tension=tension, axial_stress=tension / tp.wall_area, bending_stress=bending_stress,
+        tension=tension, axial_stress=axial_stress(tension, tp.wall_area), bending_stress=bending_stress,
         base_force=np.array(samples.base_force), wind=np.array(samples.wind),
         balloon_position=position[:, -1, :] if model.has_balloon else None,
         scenario_name=model.scenario.name, scenario_toml=scenario_to_toml(model.scenario),

@@ -37,6 +37,7 @@ from tetherdyn.model.end_forces import top_nodes
 from tetherdyn.model.extensible import TetherModel
 from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.numerics.equilibrium import Equations, Outcome, continuation, newton
+from tetherdyn.physics.stresses import axial_stress, bending_stress, longitudinal_stress
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
 from tetherdyn.solvers.shooting import solve_cable
 
@@ -448,10 +449,10 @@ def stresses(model: TetherModel, tension: np.ndarray, moment: np.ndarray):
     larger bending stress of the element's two end nodes (the results' definition).
     """
     tp = model.tether
-    axial = tension / tp.wall_area
-    bending = (np.abs(moment) * 0.5 * tp.outer_diameter / tp.second_moment
+    axial = axial_stress(tension, tp.wall_area)
+    bending = (bending_stress(moment, tp.outer_diameter, tp.second_moment)
                if tp.rotational_stiffness > 0 else np.zeros(model.n_nodes))
-    return axial, bending, axial + np.maximum(bending[:-1], bending[1:])
+    return axial, bending, longitudinal_stress(axial, bending)
 
 
 def with_length(scenario: Scenario, length: float) -> Scenario:

@@ -25,6 +25,7 @@ from tetherdyn.scenarios.loader import list_builtin, load_scenario, scenario_to_
 GUST_START = 60.0  # s of steady state shown before every disturbance
 AFTER_GUST = 900.0  # s simulated after the gust ends (a few of the longest lateral periods)
 STEP_RISE = 60.0  # s, rise time of the whole-profile step
+LONG_RUN = 7200.0  # s, the step (a persistent wind change) runs 2 h: the long-run behaviour
 FULL_DURATIONS = (60.0, 120.0, 240.0, 480.0)  # s, spanning the lateral periods (~60-480 s)
 QUICK_DURATIONS = (120.0,)
 FULL_ELEMENTS = 40
@@ -104,7 +105,8 @@ class Run:
 
 
 def study_runs(quick: bool, loops: list[str]) -> list[Run]:
-    """Every run of the study: each case type x gust duration x loop (the step once)."""
+    """Every run of the study: each case type x gust duration x loop (the step once, for
+    LONG_RUN s)."""
     elements = QUICK_ELEMENTS if quick else FULL_ELEMENTS
     after = QUICK_AFTER_GUST if quick else AFTER_GUST
     durations = QUICK_DURATIONS if quick else FULL_DURATIONS
@@ -112,7 +114,8 @@ def study_runs(quick: bool, loops: list[str]) -> list[Run]:
     for case in case_types():
         for T in ((case.duration,) if case.shape == "step" else durations):
             for loop in loops:
-                runs.append(Run(case, T, elements, GUST_START + T + after, loop))
+                sim = LONG_RUN if case.shape == "step" else GUST_START + T + after
+                runs.append(Run(case, T, elements, sim, loop))
     return runs
 
 

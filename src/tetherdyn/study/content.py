@@ -24,8 +24,6 @@ from tetherdyn.study.turbulence import PEAKS, RETURN_PERIODS
 MPA = 1e-6
 MN = 1e-6
 THESIS = {"in-plane": 65.0, "out-of-plane": 90.0}  # %, the thesis's practical controllers
-PENDING_ISSUE_13 = ("*To be completed with the control redesign (integral action, output "
-                    "feedback).*")
 
 
 def _pct(value) -> str:
@@ -336,6 +334,22 @@ def _figures(study: dict, outdir: Path) -> dict:
 
 
 # --------------------------------------------------------------------------- report
+def _long_run(study: dict) -> str:
+    """The closed-loop step case (a persistent wind change, run for cases.LONG_RUN s): settled
+    or not, from its own record."""
+    step = [r for r in study["runs"] if r["shape"] == "step" and r["loop"] == "closed"
+            and r["status"] == "completed"]
+    if not step:
+        return "no closed-loop run of the step case completed."
+    r = step[0]
+    state = ("settled: at its end the ship holds station and the balloon stays at its new altitude"
+             if not r.get("cut_short") else "NOT settled (" + "; ".join(r["cut_short_reasons"]) + ")")
+    return (f"{r['title']} ({r['case']}), closed loop with the scenario's integral action, run for "
+            f"{r['sim_duration_s']:.0f} s: {state}; peak ship displacement "
+            f"{r.get('ship_displacement_m', math.nan):.0f} m, peak altitude deviation "
+            f"{r['altitude_deviation_m']:.1f} m.")
+
+
 def _summary_blocks(study: dict) -> list:
     safe, checks = verdict(study)
     lines = summary_lines(study)
@@ -343,7 +357,7 @@ def _summary_blocks(study: dict) -> list:
             f"({sum(not c for c, _ in checks)} of {len(checks)} checks fail)."]
     text += [("OK: " if c else "**FAILS:** ") + t for c, t in checks]
     text += lines[len(checks) + 1:]
-    text.append("**Long-run behaviour under a persistent wind change:** " + PENDING_ISSUE_13)
+    text.append("**Long-run behaviour under a persistent wind change:** " + _long_run(study))
     return [("verdict", "\n".join(text))]
 
 
