@@ -262,8 +262,7 @@ def test_bode_text_names_the_linear_models_bands():
 def test_build_report_from_a_synthetic_study(tmp_path):
     """The whole document from a study record with synthetic runs: every section, the ship
     and settling checks in the summary, the figures and the 3-D view embedded."""
-    from test_plotting import ship_run
-
+    from plotting.test_plotting import ship_run
     from tetherdyn.analysis.metrics import critical_parameters
     from tetherdyn.io import write_dataset
     from tetherdyn.scenarios.schema import Ship

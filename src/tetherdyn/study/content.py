@@ -337,7 +337,7 @@ def _figures(study: dict, outdir: Path) -> dict:
 def _long_run(study: dict) -> str:
     """The closed-loop step case (a persistent wind change, run for cases.LONG_RUN s): settled
     or not, from its own record."""
-    step = [r for r in study["runs"] if r["shape"] == "step" and r["loop"] == "closed"
+    step = [r for r in study["runs"] if r.get("shape") == "step" and r["loop"] == "closed"
             and r["status"] == "completed"]
     if not step:
         return "no closed-loop run of the step case completed."
