@@ -311,7 +311,7 @@ def test_build_report_from_a_synthetic_study(tmp_path):
     # the synthetic response has not settled by the end of the run
     assert "every run settled" not in md and "cut short" in md
     assert "(full: every altitude)" in md  # the bands come from the linear model
-    assert "To be completed with the control redesign" in md
+    assert "Long-run behaviour under a persistent wind change:** no closed-loop run" in md  # from the data
     assert study["summary"][0].startswith("Verdict: NOT SAFE")
     assert "Plotly.react" in page and page.count("class=\"tetherdyn-view\"") == 1
     assert set(figs) >= {"stress_profile", "sensitivity", "bode", "history:vhatb-in-plane-jet",
