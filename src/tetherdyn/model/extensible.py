@@ -334,6 +334,9 @@ class TetherModel:
 
 
 # --------------------------------------------------------------------------- construction
+_TETHER_KINDS = get_type_hints(TetherParams)  # field -> declared type, resolved once
+
+
 def tether_params(model: TetherModel) -> TetherParams:
     """The kernels' tether record, each field filled by its name from, in turn: the model's
     per-element arrays (``l0``, ``k``, ``c``, ``kb``) and ``gravity``, the derived
@@ -342,7 +345,6 @@ def tether_params(model: TetherModel) -> TetherParams:
     Scalars are cast to the record's declared type (the compiled kernels' signature)."""
     own = {"l0": model.l0, "k": model.k, "c": model.c, "kb": model.kb, "gravity": model.gravity}
     sources = (own, vars(model.tether), model.scenario.tether.__dict__)
-    kinds = get_type_hints(TetherParams)
     values = {}
     for name in TetherParams._fields:
         source = next((s for s in sources if name in s), None)
@@ -350,7 +352,8 @@ def tether_params(model: TetherModel) -> TetherParams:
             raise TypeError(f"TetherParams.{name}: no model array, TetherProperties field or "
                             "scenario tether key of that name")
         value = source[name]
-        values[name] = value if kinds[name] is np.ndarray else kinds[name](value)
+        kind = _TETHER_KINDS[name]
+        values[name] = value if kind is np.ndarray else kind(value)
     return TetherParams(**values)
 
 
