@@ -14,10 +14,7 @@ integral action, output feedback and MPC (docs/control.md).
 - :mod:`.sensors`, :mod:`.kalman`, :mod:`.lqg`: output feedback from real sensors;
 - :mod:`.mpc`: model-predictive control on the same cost and limits (OSQP);
 - :mod:`.variants`: the LQG and MPC reports of ``tetherdyn control``.
+
+The package imports none of them: ``tetherdyn.run`` of an open-loop scenario loads no control
+code (start-up).
 """
-from __future__ import annotations
-
-from tetherdyn.control.design import design_for_scenario
-from tetherdyn.control.lqr import LqrDesign, design_lqr
-
-__all__ = ["LqrDesign", "design_lqr", "design_for_scenario"]

@@ -25,14 +25,43 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from scipy import integrate, optimize
 
+from tetherdyn.environment.atmosphere import air_density
+from tetherdyn.environment.wind import steady_wind_xy
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.environment import atmosphere_of, wind_field_of
 from tetherdyn.model.parameters import balloon_properties, tether_properties
 from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
 
 SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
+
+
+@njit(cache=True)
+def _cable_derivative(y, atm, wind_spec, wind_table, line):
+    """d[r, T]/ds of the module docstring's equations at the state ``y`` = [r, T] [m, N].
+
+    ``atm`` the atmosphere's ``params``, ``wind_spec``/``wind_table`` the steady wind's
+    arrays, ``line`` = [Cd_n, Cd_t, d [m], A_out [m^2], buoyancy (0/1), mu g [N/m],
+    g [m/s^2], EA [N] (inf: inextensible)]."""
+    cdn, cdt, d, area, buoyancy, w_net, g, ea = (line[0], line[1], line[2], line[3], line[4],
+                                                 line[5], line[6], line[7])
+    tension = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5])
+    t0, t1, t2 = y[3] / tension, y[4] / tension, y[5] / tension
+    rho = air_density(y[2], atm)
+    ux, uy = steady_wind_xy(y[2], wind_spec, wind_table)
+    ut = ux * t0 + uy * t1
+    n0, n1, n2 = ux - ut * t0, uy - ut * t1, -ut * t2
+    qn = 0.5 * rho * cdn * d * math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    qt = 0.5 * rho * cdt * math.pi * d * abs(ut) * ut
+    stretch = 1.0 + (tension / ea if math.isfinite(ea) else 0.0)
+    out = np.empty(6)
+    out[0], out[1], out[2] = stretch * t0, stretch * t1, stretch * t2
+    out[3] = -(qn * n0 + qt * t0)
+    out[4] = -(qn * n1 + qt * t1)
+    out[5] = -(qn * n2 + qt * t2 + (rho * area * g if buoyancy else 0.0) - w_net)
+    return out
 
 
 @dataclass
@@ -108,21 +137,12 @@ def solve_cable(scenario: Scenario, *, wind=None, rtol: float = 1e-10,
         return (0.5 * rho * bp.drag_coefficient * bp.frontal_area * np.linalg.norm(u) * u
                 + np.array([0.0, 0.0, (rho * bp.volume - bp.mass) * g]))
 
+    line = np.array([tp.drag_coefficient, tp.tangential_drag_coefficient, d, tp.outer_area,
+                     1.0 if tp.buoyancy else 0.0, w_net, g, ea])
+
     def rhs(s, y):
         count[0] += 1
-        tvec = y[3:]
-        tension = math.sqrt(tvec @ tvec)
-        t = tvec / tension
-        z = y[2]
-        rho = float(atm.density(z))
-        u = wind.steady(z)[0]
-        ut = u @ t
-        un = u - ut * t
-        f = (0.5 * rho * tp.drag_coefficient * d * math.sqrt(un @ un) * un
-             + 0.5 * rho * tp.tangential_drag_coefficient * math.pi * d * abs(ut) * ut * t)
-        f[2] += (rho * tp.outer_area * g if tp.buoyancy else 0.0) - w_net
-        stretch = 1.0 + (tension / ea if math.isfinite(ea) else 0.0)
-        return np.concatenate([stretch * t, -f])
+        return _cable_derivative(y, atm.params, wind.spec, wind.table, line)
 
     top_direction = np.zeros(3)
     top_tension = [1.0]
