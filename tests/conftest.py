@@ -7,9 +7,17 @@ numerics, io, solvers, control, analysis, energy, plotting, validation, study, c
 take more than about 20 s are marked ``@pytest.mark.slow``: ``make test`` leaves them out
 (``addopts = "-m 'not slow'"`` in pyproject.toml), ``make test-slow`` runs them.
 """
+# ruff: noqa: E402 (the BLAS setting must come before NumPy loads)
 from __future__ import annotations
 
 import math
+import os
+
+# One BLAS thread per test process, as the CLI sets it (tetherdyn.cli.BLAS_THREADS): with the
+# suite's two workers on two cores, OpenBLAS threads waiting on each other made a 300 x 300
+# eigen-decomposition 30x slower. Set before NumPy loads; an explicit setting wins.
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 
 import numpy as np
 import pytest

@@ -12,11 +12,11 @@ from tetherdyn.control.lqg import (
     LqgDesign,
     closed_loop_radius,
     controller_matrices,
-    disk_margin,
     lqg_loop,
     sampled_omega,
     state_feedback_loop,
 )
+from tetherdyn.control.margins import disk_margin
 from tetherdyn.control.performance import SampledPlant
 from tetherdyn.control.sensors import SensorSet
 

@@ -137,3 +137,34 @@ def test_decoupled_channels_equal_their_siso_loops():
         alone = siso_margins(control.ss(Ai, B[[i, i + 2], i:i + 1], K[i:i + 1, [i, i + 2]], 0.0))
         assert both[i].phase_margin == pytest.approx(alone.phase_margin, rel=1e-9)
         assert both[i].disk_margin == pytest.approx(alone.disk_margin, rel=1e-9)
+
+
+@pytest.mark.parametrize("dt", [0, 0.5])
+def test_modal_frequency_response_and_disk_margin_match_python_control(dt):
+    """The modal-form response and the disk margin from it equal python-control's own
+    (its per-frequency solve and ``disk_margins``), continuous and sampled, MIMO."""
+    from tetherdyn.control.margins import disk_margin, frequency_response
+
+    rng = np.random.default_rng(3)
+    n, m = 12, 2
+    A = rng.standard_normal((n, n)) / np.sqrt(n) - 1.5 * np.eye(n)
+    if dt:
+        A = np.eye(n) + dt * A  # a stable sampled plant
+    L = control.ss(A, rng.standard_normal((n, m)), 0.5 * rng.standard_normal((m, n)),
+                   np.zeros((m, m)), dt)
+    omega = np.logspace(-3, math.log10(0.99 * math.pi / dt) if dt else 2, 400)
+    ref = np.asarray(L.frequency_response(omega).complex).transpose(2, 0, 1)
+    assert np.allclose(frequency_response(L, omega), ref, rtol=1e-10, atol=1e-12)
+    assert disk_margin(L, omega) == pytest.approx(control.disk_margins(L, omega, skew=0.0)[0],
+                                                  rel=1e-9)
+
+
+def test_frequency_response_of_a_defective_matrix():
+    """A Jordan block (no eigenvector basis) takes the per-frequency solve: still exact,
+    G(s) = 1/(s+1)^2 for the chain x1' = -x1 + x2, x2' = -x2 + u, y = x1."""
+    from tetherdyn.control.margins import frequency_response
+
+    L = control.ss([[-1.0, 1.0], [0.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    omega = np.logspace(-2, 2, 50)
+    assert np.allclose(frequency_response(L, omega)[:, 0, 0], 1.0 / (1j * omega + 1.0) ** 2,
+                       rtol=1e-12)

@@ -5,12 +5,14 @@ notice that numba kernels must be compiled first."""
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from typing import Any, Optional, Sequence
 
 from tetherdyn.cli.format import say
 
 BAR_INTERVAL = 0.5  # s between redraws of a bar
+HEARTBEAT = 2.0  # s of silence inside a phase after which it says it is still working
 
 
 def _bar(total: float, desc: str, unit: str, bar_format: Optional[str] = None) -> Any:
@@ -59,11 +61,31 @@ class RunProgress:
 class Phases:
     """Progress of a command made of phases: ``phase(text)`` prints one line on stderr as
     each starts (``tetherdyn: [i] text (t s so far)``), ``phase.detail(text)`` a step inside
-    it, so that no phase runs unannounced."""
+    it, so that no phase runs unannounced; a phase silent for :data:`HEARTBEAT` s (one long
+    Riccati solve, say) says every :data:`HEARTBEAT` s that it is still working. Use it as a
+    context manager: leaving it stops those lines."""
 
     def __init__(self) -> None:
         self.started = time.perf_counter()
         self.count = 0
+        self.text = ""
+        self.last = self.started
+        self.quiet = False  # a bar of :class:`Items` is on the terminal
+        self._stop = threading.Event()
+        self._beat = threading.Thread(target=self._heartbeat, daemon=True)
+
+    def __enter__(self) -> "Phases":
+        self._beat.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._beat.join()
+
+    def _heartbeat(self) -> None:
+        while not self._stop.wait(BAR_INTERVAL):
+            if self.count and not self.quiet and time.perf_counter() - self.last >= HEARTBEAT:
+                self.detail(f"{self.text}: still working")
 
     def elapsed(self) -> float:
         """Seconds since the command started."""
@@ -71,10 +93,12 @@ class Phases:
 
     def __call__(self, text: str) -> None:
         self.count += 1
+        self.text = text
         self.detail(text)
 
     def detail(self, text: str) -> None:
         """A step inside the current phase."""
+        self.last = time.perf_counter()
         say(f"[{self.count}] {text} ({self.elapsed():.1f} s so far)")
 
     def items(self, total: int, unit: str) -> "Items":
@@ -95,6 +119,7 @@ class Items:
         self.count = 0
         self.started = time.perf_counter()
         self.bar = _bar(total, unit + "s", unit) if sys.stderr.isatty() else None
+        phases.quiet = self.bar is not None
 
     def __call__(self, text: str) -> None:
         if self.bar is not None:
@@ -113,3 +138,4 @@ class Items:
             self.bar.update(self.count - self.bar.n)
             self.bar.close()
             self.bar = None
+        self.phases.quiet = False

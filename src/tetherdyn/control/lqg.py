@@ -237,13 +237,6 @@ def sampled_omega(interval: float, n: int = 1500) -> np.ndarray:
     return np.logspace(-6.0, math.log10(0.999 * math.pi / interval), n)
 
 
-def disk_margin(L, omega: np.ndarray) -> float:
-    """Balanced disk margin alpha of the (square, possibly MIMO) loop L (python-control)."""
-    import control  # noqa: PLC0415
-
-    return float(control.disk_margins(L, omega, skew=0.0)[0])
-
-
 def closed_loop_radius(L) -> float:
     """Spectral radius of the loop closed by unit negative feedback (below 1: stable)."""
     import control  # noqa: PLC0415

@@ -10,9 +10,9 @@ the gain margins are the factors k < 1 and k > 1 nearest to 1 for which k L_i pa
 through -1 (at the phase crossovers, where L_i is real and negative); the phase margin
 is the smallest phase shift, lag or lead, that puts L_i on -1 at a gain crossover
 (|L_i| = 1). Disk margins (balanced, skew 0; Seiler, Packard & Gahinet 2020, "An
-introduction to disk margins", IEEE Control Systems 40(5)) are computed by
-python-control for each L_i and, for simultaneous independent perturbations of all
-channels, for the MIMO loop L(s) = K (sI - A)^-1 B.
+introduction to disk margins", IEEE Control Systems 40(5)) are computed as python-control
+defines them (:func:`disk_margin`) for each L_i and, for simultaneous independent
+perturbations of all channels, for the MIMO loop L(s) = K (sI - A)^-1 B.
 
 Units: gain margins are ratios (dB only in reports), phases are radians here and
 degrees only in reports, frequencies rad/s.
@@ -81,10 +81,63 @@ def disk_phase_margin(alpha: float) -> float:
     return 2.0 * math.atan(alpha / 2.0) if math.isfinite(alpha) else math.pi
 
 
+EIGEN_CONDITION_LIMIT = 1e8  # above it the modal form loses digits: solve per frequency
+
+
 def frequency_response(sys, omega: np.ndarray) -> np.ndarray:
-    """Complex response of a python-control LTI system, shape (n_omega, outputs, inputs)."""
-    resp = sys.frequency_response(np.asarray(omega, float))
-    return np.asarray(resp.complex).reshape(sys.noutputs, sys.ninputs, -1).transpose(2, 0, 1)
+    """Complex response of a python-control LTI system, shape (n_omega, outputs, inputs).
+
+    A state-space system is evaluated in its modal form, A = V diag(lambda) V^-1:
+    G(z) = (C V) diag(1 / (z - lambda)) (V^-1 B) + D with z = j omega (continuous) or
+    exp(j omega dt) (sampled), O(n) per frequency after one eigen-decomposition instead of
+    a linear solve of size n at each frequency. When V is ill-conditioned (near-defective
+    A) each frequency is solved directly instead."""
+    import control  # noqa: PLC0415
+
+    omega = np.asarray(omega, float)
+    if not isinstance(sys, control.StateSpace):
+        resp = sys.frequency_response(omega)
+        return np.asarray(resp.complex).reshape(sys.noutputs, sys.ninputs, -1).transpose(2, 0, 1)
+    A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
+    z = np.exp(1j * omega * sys.dt) if sys.isdtime(strict=True) else 1j * omega
+    out = np.empty((omega.size, C.shape[0], B.shape[1]), dtype=complex)
+    out[:] = D
+    if A.shape[0] == 0:
+        return out
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) < EIGEN_CONDITION_LIMIT:
+        CV, VB = C @ V, np.linalg.solve(V, B)
+        for k in range(omega.size):
+            out[k] += (CV / (z[k] - lam)) @ VB
+        return out
+    eye = np.eye(A.shape[0])
+    for k in range(omega.size):
+        out[k] += C @ np.linalg.solve(z[k] * eye - A, B)
+    return out
+
+
+def disk_margin(L, omega: np.ndarray = DEFAULT_OMEGA) -> float:
+    """Balanced disk margin alpha (skew 0) of the square loop L (python-control LTI,
+    negative feedback) over the grid ``omega`` [rad/s]: min over omega of
+    1 / mu(S(j omega) - I/2), S = (I + L)^-1, with mu the structured singular value for
+    independent complex perturbations of each loop (SLICOT AB13MD upper bound; |.| for
+    one loop) — the definition python-control's ``disk_margins`` uses (Seiler et al. 2020),
+    on the fast :func:`frequency_response`."""
+    g = frequency_response(L, omega)
+    m = g.shape[1]
+    if g.shape[2] != m:
+        raise ValueError(f"disk margin of a {m} x {g.shape[2]} loop: the loop must be square")
+    eye = np.eye(m)
+    best = math.inf
+    if m > 1:
+        from slycot import ab13md  # noqa: PLC0415 (python-control's MIMO disk margins need it too)
+
+        blocks, kinds = np.ones(m, dtype=int), np.full(m, 2, dtype=int)
+    for k in range(g.shape[0]):
+        st = np.linalg.inv(eye + g[k]) - 0.5 * eye
+        mu = abs(st[0, 0]) if m == 1 else ab13md(st, blocks, kinds)[0]
+        best = min(best, 1.0 / mu if mu > 0.0 else math.inf)
+    return float(best)
 
 
 def siso_margins(L, omega: np.ndarray = DEFAULT_OMEGA) -> Margins:
@@ -93,8 +146,6 @@ def siso_margins(L, omega: np.ndarray = DEFAULT_OMEGA) -> Margins:
     Crossings are bracketed on the grid ``omega`` [rad/s] and refined by Brent's method
     on the exact response, so their accuracy does not depend on the grid spacing.
     """
-    import control  # noqa: PLC0415
-
     def value(w: float) -> complex:
         return complex(np.asarray(L(1j * w)).reshape(-1)[0])
 
@@ -117,8 +168,7 @@ def siso_margins(L, omega: np.ndarray = DEFAULT_OMEGA) -> Margins:
         pm = math.pi - abs(np.angle(value(w)))
         if pm < phase:
             phase, crossover = pm, w
-    alpha = float(control.disk_margins(L, omega, skew=0.0)[0])
-    return Margins(lower, upper, phase, crossover, alpha)
+    return Margins(lower, upper, phase, crossover, disk_margin(L, omega))
 
 
 def input_loop(A: np.ndarray, B: np.ndarray, K: np.ndarray, channel: int):
@@ -144,8 +194,7 @@ def multiloop_disk_margin(A: np.ndarray, B: np.ndarray, K: np.ndarray,
     """Balanced disk margin alpha for independent simultaneous perturbations of all inputs."""
     import control  # noqa: PLC0415
 
-    L = control.ss(A, B, K, np.zeros((K.shape[0], B.shape[1])))
-    return float(control.disk_margins(L, omega, skew=0.0)[0])
+    return disk_margin(control.ss(A, B, K, np.zeros((K.shape[0], B.shape[1]))), omega)
 
 
 def design_margins(lm, design, omega: np.ndarray = DEFAULT_OMEGA) -> dict:

@@ -6,7 +6,8 @@ import numpy as np
 
 from tetherdyn.control.closed_loop import ShipLimits, laws_for
 from tetherdyn.control.integral import sampled_law
-from tetherdyn.control.lqg import disk_margin, lqg_loop, sampled_omega, state_feedback_loop
+from tetherdyn.control.lqg import lqg_loop, sampled_omega, state_feedback_loop
+from tetherdyn.control.margins import disk_margin
 from tetherdyn.control.mpc import MpcLaw, solve_time_stats
 from tetherdyn.control.performance import linear_gust_response
 

@@ -127,81 +127,81 @@ def cmd_control(args: argparse.Namespace) -> int:
     announce_compile(MODEL_KERNELS)
     control = scenario.control or Control()
     weights = read_weights(args.weights) if args.weights else control.weights
-    phase = Phases()
-    phase("steady state")
-    model = build_model(scenario)
-    steady = solve_steady(model)
-    phase("linearisation")
-    lm = linearize(model, steady=steady)
-    phase("LQR design (Riccati)")
-    lm, design = design_for_scenario(scenario, weights, linear_model=lm)
-    save_design(design, out, scenario_to_toml(scenario))
-    phase("margins")
-    margins = design_margins(lm, design)
-    phase("linear gust responses")
-    plant = SampledPlant.from_linear_model(lm, control.interval)
-    report = {
-        "scenario": scenario.name, "gain_file": str(out), "weights": design.weights,
-        "states": len(design.state_names), "solver": design.solver,
-        "gain_norm": design.gain_norm, "max_real_pole": design.max_real_pole,
-        "open_loop_max_real_pole": float(design.open_loop_poles.real.max()),
-        "control_interval_s": control.interval,
-        "sampled_spectral_radius": plant.closed_loop_radius(design.K),
-        "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
-        "margins": margins,
-        "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral),
-    }
-    if design.integral is not None:
-        report["integral"] = {"outputs": design.integral.outputs, "allowance_m_s": design.integral.allowance,
-                              "anti_windup": design.integral.anti_windup,
-                              "Ki_norm": float(abs(design.integral.Ki).max())}
-    if scenario.control is not None and (scenario.control.estimator.enabled or scenario.control.mpc.enabled):
-        from tetherdyn.control.variants import variant_report
+    with Phases() as phase:
+        phase("steady state")
+        model = build_model(scenario)
+        steady = solve_steady(model)
+        phase("linearisation")
+        lm = linearize(model, steady=steady)
+        phase("LQR design (Riccati)")
+        lm, design = design_for_scenario(scenario, weights, linear_model=lm)
+        save_design(design, out, scenario_to_toml(scenario))
+        phase("margins")
+        margins = design_margins(lm, design)
+        phase("linear gust responses")
+        plant = SampledPlant.from_linear_model(lm, control.interval)
+        report = {
+            "scenario": scenario.name, "gain_file": str(out), "weights": design.weights,
+            "states": len(design.state_names), "solver": design.solver,
+            "gain_norm": design.gain_norm, "max_real_pole": design.max_real_pole,
+            "open_loop_max_real_pole": float(design.open_loop_poles.real.max()),
+            "control_interval_s": control.interval,
+            "sampled_spectral_radius": plant.closed_loop_radius(design.K),
+            "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
+            "margins": margins,
+            "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral),
+        }
+        if design.integral is not None:
+            report["integral"] = {"outputs": design.integral.outputs, "allowance_m_s": design.integral.allowance,
+                                  "anti_windup": design.integral.anti_windup,
+                                  "Ki_norm": float(abs(design.integral.Ki).max())}
+        if scenario.control is not None and (scenario.control.estimator.enabled or scenario.control.mpc.enabled):
+            from tetherdyn.control.variants import variant_report
 
-        phase("output feedback and MPC")
-        report.update(variant_report(scenario, lm, design, plant))
-    if args.robustness:
-        from tetherdyn.control.robustness import flat_rows, robustness_steps, robustness_table
+            phase("output feedback and MPC")
+            report.update(variant_report(scenario, lm, design, plant))
+        if args.robustness:
+            from tetherdyn.control.robustness import flat_rows, robustness_steps, robustness_table
 
-        phase("robustness on the off-nominal plants" + (" (linear and nonlinear)" if args.nonlinear else ""))
-        items = phase.items(robustness_steps(nonlinear=args.nonlinear), "plant" if not args.nonlinear else "step")
-        try:
-            rows = robustness_table(scenario, design, interval=control.interval, nonlinear=args.nonlinear,
-                                    nominal=(lm, steady), progress=items)
-        finally:
-            items.close()
-        report["robustness"] = flat_rows(rows)
-    if args.tradeoff:
-        from tetherdyn.control.tradeoff import tradeoff_table
+            phase("robustness on the off-nominal plants" + (" (linear and nonlinear)" if args.nonlinear else ""))
+            items = phase.items(robustness_steps(nonlinear=args.nonlinear), "plant" if not args.nonlinear else "step")
+            try:
+                rows = robustness_table(scenario, design, interval=control.interval, nonlinear=args.nonlinear,
+                                        nominal=(lm, steady), progress=items)
+            finally:
+                items.close()
+            report["robustness"] = flat_rows(rows)
+        if args.tradeoff:
+            from tetherdyn.control.tradeoff import tradeoff_table
 
-        phase("weight trade-off")
-        from tetherdyn.control.lqr import input_allowance
+            phase("weight trade-off")
+            from tetherdyn.control.lqr import input_allowance
 
-        report["tradeoff"] = tradeoff_table(lm, weights, max_thrust=input_allowance(scenario.base.ship),
-                                            interval=control.interval)
-    if args.compare_inputs:
-        from tetherdyn.control.comparison import ASSUMPTIONS, VARIANTS, compare_inputs
+            report["tradeoff"] = tradeoff_table(lm, weights, max_thrust=input_allowance(scenario.base.ship),
+                                                interval=control.interval)
+        if args.compare_inputs:
+            from tetherdyn.control.comparison import ASSUMPTIONS, VARIANTS, compare_inputs
 
-        phase("input models side by side (nonlinear gust runs)")
-        report["input_models"] = compare_inputs(scenario, variants={**VARIANTS, **ASSUMPTIONS},
-                                                interval=control.interval, progress=phase.detail)
-    if args.cross_wind_design:
-        from tetherdyn.control.comparison import JET_GUSTS
-        from tetherdyn.control.cross_wind import gusted_comparison
+            phase("input models side by side (nonlinear gust runs)")
+            report["input_models"] = compare_inputs(scenario, variants={**VARIANTS, **ASSUMPTIONS},
+                                                    interval=control.interval, progress=phase.detail)
+        if args.cross_wind_design:
+            from tetherdyn.control.comparison import JET_GUSTS
+            from tetherdyn.control.cross_wind import gusted_comparison
 
-        phase("out-of-plane: gusted-state design (nonlinear gust runs)")
-        report["cross_wind_design"] = gusted_comparison(
-            scenario, gusts=[d for plane, d in JET_GUSTS if plane == "out-of-plane"],
-            planes=("out-of-plane", "in-plane"), interval=control.interval, progress=phase.detail)
-    if args.plots:
-        from tetherdyn.plotting.control import plot_frequency_responses, plot_poles, plot_tradeoff
+            phase("out-of-plane: gusted-state design (nonlinear gust runs)")
+            report["cross_wind_design"] = gusted_comparison(
+                scenario, gusts=[d for plane, d in JET_GUSTS if plane == "out-of-plane"],
+                planes=("out-of-plane", "in-plane"), interval=control.interval, progress=phase.detail)
+        if args.plots:
+            from tetherdyn.plotting.control import plot_frequency_responses, plot_poles, plot_tradeoff
 
-        phase("plots")
-        files = plot_frequency_responses(lm, design, args.plots) + plot_poles(design, args.plots)
-        if "tradeoff" in report:
-            files += plot_tradeoff(report["tradeoff"], args.plots, scenario.base.ship.max_thrust)
-        report["plots"] = [str(f) for f in files]
-    phase.done()
+            phase("plots")
+            files = plot_frequency_responses(lm, design, args.plots) + plot_poles(design, args.plots)
+            if "tradeoff" in report:
+                files += plot_tradeoff(report["tradeoff"], args.plots, scenario.base.ship.max_thrust)
+            report["plots"] = [str(f) for f in files]
+        phase.done()
     if args.json:
         print_json(report)
     else:
