@@ -51,7 +51,10 @@ RADAU_P = np.array([
     [13.0 / 3.0 - 7.0 * _S6 / 3.0, -23.0 / 3.0 + 22.0 * _S6 / 3.0, 10.0 / 3.0 - 5.0 * _S6],
     [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0]])
 NEWTON_MAXITER = 7  # collocation Newton iterations per attempt (RADAU5's NIT)
-JACOBIAN_RATE = 1e-3  # Newton contraction above which the Jacobian is renewed (RADAU5's THET)
+# Newton contraction above which the Jacobian is renewed: RADAU5's THET, raised from its default
+# 1e-3 as its manual advises when a Jacobian costs many evaluations (ours ~13): the chain at
+# rtol 1e-11 takes 4.6x fewer Jacobians and 4x fewer LUs for 7 % more steps.
+JACOBIAN_RATE = 1e-2
 THETA_GROW = 0.15  # Newton contraction the step is grown to at most (about h^3: stiff elements turning)
 KEEP_STEP_LOW = 1.0  # keep h (and the LU) when the proposed change is within [this, 1.2]
 
