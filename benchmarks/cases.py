@@ -42,7 +42,7 @@ TETHER = dict(L=20000.0, d=0.2, w=5.0, EA=1e9, zeta=0.1, Cd=1.2, CdAx=0.0, Ca=1.
 
 
 def _scenario(data: dict, source_dir: Path | None = None):
-    from tetherdyn.scenarios.schema import Scenario
+    from tetherdyn.scenarios.schema.scenario import Scenario
 
     sc = Scenario.model_validate(data)
     sc._source_dir = source_dir

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import copy
 
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 
 STILL_AIR = {"atmosphere": "constant", "air_density": 1.2, "gravity": 9.81,
              "wind": {"profile": "uniform", "speed": 0.0}}

@@ -28,7 +28,7 @@ __version__ = "0.1.0"
 _API = {
     "load_scenario": "tetherdyn.scenarios.loader",
     "scenario_to_toml": "tetherdyn.scenarios.loader",
-    "Scenario": "tetherdyn.scenarios.schema",
+    "Scenario": "tetherdyn.scenarios.schema.scenario",
     "build_model": "tetherdyn.model.build",
     "simulate": "tetherdyn.solvers.simulate",
     "run": "tetherdyn.control.run_scenario",

@@ -17,7 +17,7 @@ from tetherdyn.analysis.statistics import (
     fit_extremes,
     range_at_cycles,
 )
-from tetherdyn.scenarios.schema import FatigueCurve
+from tetherdyn.scenarios.schema.tether import FatigueCurve
 
 
 def test_rainflow_on_the_astm_e1049_example():

@@ -225,7 +225,7 @@ def test_fuzzed_motion_tables(tmp_path_factory, capsys, header, rows, junk):
 def test_fuzzed_initial_files(tmp_path_factory, capsys, variables, n_time, n_node, n_xyz, value, node,
                               length, raw):
     from tetherdyn.scenarios.loader import scenario_to_toml
-    from tetherdyn.scenarios.schema import Scenario
+    from tetherdyn.scenarios.schema.scenario import Scenario
 
     folder = tmp_path_factory.mktemp("initial")
     start = folder / "start.nc"

@@ -17,7 +17,7 @@ from tetherdyn.control.integral import (
 from tetherdyn.control.lqr import design_lqr
 from tetherdyn.control.performance import SampledPlant
 from tetherdyn.errors import ScenarioError
-from tetherdyn.scenarios.schema import IntegralAction
+from tetherdyn.scenarios.schema.control import IntegralAction
 
 WEIGHTS = {"ship_displacement": 1.0, "ship_speed": 1.0, "thrust": 1.0}
 

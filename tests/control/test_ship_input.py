@@ -19,7 +19,7 @@ from tetherdyn.control.motion import MotionController
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model
 from tetherdyn.numerics.jacobian import analytic_jacobian_work, force_blocks
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.linearize import linearize
 from tetherdyn.solvers.simulate import simulate
 from tetherdyn.solvers.steady import solve_steady

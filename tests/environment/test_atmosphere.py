@@ -7,7 +7,7 @@ import pytest
 
 from tetherdyn.environment import ATM_CONSTANT, ATM_USSA1976, Atmosphere, air_density, ussa1976
 from tetherdyn.model.environment import atmosphere_of
-from tetherdyn.scenarios.schema import Environment
+from tetherdyn.scenarios.schema.environment import Environment
 
 R0 = 6356766.0
 

@@ -14,7 +14,7 @@ from conftest import assert_close, central
 from tetherdyn.environment import turbulence as tb
 from tetherdyn.environment.wind import WindField
 from tetherdyn.scenarios.loader import load_scenario
-from tetherdyn.scenarios.schema import Turbulence
+from tetherdyn.scenarios.schema.environment import Turbulence
 
 FT = 0.3048
 

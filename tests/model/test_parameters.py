@@ -10,7 +10,7 @@ from scenario_factory import hanging_chain
 from tetherdyn.model.build import build_model
 from tetherdyn.model.parameters import rotational_stiffness, sample_damping_coefficient
 from tetherdyn.numerics.differences import SparseDifferentiator
-from tetherdyn.scenarios.schema import BendingRule
+from tetherdyn.scenarios.schema.tether import BendingRule
 from tetherdyn.solvers.steady import solve_steady
 
 

@@ -9,7 +9,7 @@ from scenario_factory import STILL_AIR
 from tetherdyn.model.build import build_model
 from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.physics.tether import bending_forces, element_geometry
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 
 
 def bending_energy(r: np.ndarray, kb: np.ndarray) -> complex:

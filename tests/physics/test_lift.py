@@ -16,7 +16,7 @@ from tetherdyn.environment.wind import WindField
 from tetherdyn.model.build import build_model
 from tetherdyn.physics.records import TetherParams
 from tetherdyn.physics.tether import distributed_loads, element_geometry
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.steady import solve_steady
 
 RHO, D, U = 1.2, 0.01, 10.0  # kg/m^3, m, m/s

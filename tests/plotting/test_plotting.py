@@ -231,7 +231,7 @@ def _profile():
     prof = {"altitude_m": z, "axial_Pa": 3e8 + 1e4 * z, "bending_Pa": 1e6 + 0 * z,
             "hoop_Pa": 9.8e3 * (2e4 - z) * 5 / 3}
     prof["longitudinal_Pa"] = prof["axial_Pa"] + prof["bending_Pa"]
-    from tetherdyn.scenarios.schema import WallAllowables
+    from tetherdyn.scenarios.schema.tether import WallAllowables
     from tetherdyn.study.strength import strength_ratio
 
     prof["strength_ratio"] = strength_ratio(prof["longitudinal_Pa"], prof["hoop_Pa"], WallAllowables())
@@ -317,7 +317,7 @@ def test_statistics_figures_read_right(tmp_path, figures):
     labels, no offsets, every point inside the axes; the PNGs are written."""
     import tetherdyn.plotting.statistics as ps
     from tetherdyn.analysis.statistics import fatigue_damage, fit_extremes
-    from tetherdyn.scenarios.schema import FatigueCurve
+    from tetherdyn.scenarios.schema.tether import FatigueCurve
 
     rng = np.random.default_rng(1)
     samples = {"open": 20e6 + 3e6 * rng.gumbel(size=20), "closed": 12e6 + 2e6 * rng.gumbel(size=20)}

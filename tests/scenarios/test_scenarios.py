@@ -22,7 +22,7 @@ from tetherdyn.scenarios import (
     parse_override,
     scenario_to_toml,
 )
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 
 BUILTINS = ["aerostat", "hanging-chain", "lab-balloon", "vhatb"]  # hand-written, fully commented
 ALL_BUILTINS = [name for name, _ in list_builtin()]

@@ -32,7 +32,7 @@ import pytest
 from scipy import optimize
 
 from tetherdyn.analysis.steady_report import steady_state
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 
 G = 9.80665
 # (x, z, L, EA, w) of MoorPy's tests/test_catenary.py, cases 3-9

@@ -10,7 +10,7 @@ from scenario_factory import tethered_balloon
 from tetherdyn.analysis.cable import convergence_study
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model
-from tetherdyn.scenarios.schema import PowerLawWind
+from tetherdyn.scenarios.schema.environment import PowerLawWind
 from tetherdyn.solvers.shooting import solve_cable
 
 

@@ -310,7 +310,7 @@ def test_quick_study_takes_its_worst_gust_from_the_search(quick_study):
     w = study["worst_gust"]
     assert w["status"] == "ok", w
     assert w["durations_s"][0] < 22.0 < w["durations_s"][1]
-    from tetherdyn.study.content import strength_check
+    from tetherdyn.study.steady_section import strength_check
 
     st = strength_check(study)
     for loop in ("open", "closed"):

@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 
 from tetherdyn.scenarios.loader import load_scenario
-from tetherdyn.scenarios.schema import WallAllowables
-from tetherdyn.study import content
+from tetherdyn.scenarios.schema.tether import WallAllowables
+from tetherdyn.study.content import build_report
+from tetherdyn.study.facts import band_sentence, scenario_facts, system_sentence, weights_sentence
 from tetherdyn.study.strength import governing, strength_ratio, tsai_hill_index
+from tetherdyn.study.verdict import summary_lines, verdict
 
 MPA = 1e6
 ALLOW = WallAllowables()
@@ -64,28 +66,28 @@ def test_vhatb_wall_fails_the_creep_rupture_allowance():
 
 # --------------------------------------------------------------------------- numbers from data
 def test_prose_numbers_come_from_the_scenario():
-    f = content.scenario_facts(load_scenario("vhatb-ship"))
-    text = content.system_sentence(f)
+    f = scenario_facts(load_scenario("vhatb-ship"))
+    text = system_sentence(f)
     assert "20022 m long" in text and "200/100 mm" in text
     assert "100,000 t plus 50,000 t of added mass" in text and "3 MN of thrust" in text
-    w = content.weights_sentence(f)
+    w = weights_sentence(f)
     assert w.startswith("3 m of altitude, 3 MPa of stress")
-    changed = content.scenario_facts(load_scenario("vhatb-ship", {
+    changed = scenario_facts(load_scenario("vhatb-ship", {
         "base.ship.mass": 2.0e8, "tether.length": 21000.0, "control.weights.stress": 7.0e6}))
-    assert "200,000 t plus" in content.system_sentence(changed)
-    assert "21000 m long" in content.system_sentence(changed)
-    assert "7 MPa of stress" in content.weights_sentence(changed)
+    assert "200,000 t plus" in system_sentence(changed)
+    assert "21000 m long" in system_sentence(changed)
+    assert "7 MPa of stress" in weights_sentence(changed)
 
 
 def test_design_wind_peak_is_read_from_the_wind_profile():
     from tetherdyn.model.build import build_model
 
     sc = load_scenario("vhatb-ship", {"tether.elements": 4})
-    f = content.scenario_facts(sc, build_model(sc).wind_field)
+    f = scenario_facts(sc, build_model(sc).wind_field)
     assert f["wind_peak_m_s"] == pytest.approx(50.0, rel=1e-6)
     assert f["wind_peak_altitude_m"] == pytest.approx(12000.0, abs=50.0)
-    f2 = content.scenario_facts(sc, build_model(sc).wind_field.scaled(1.2))
-    assert "peaking at 60 m/s" in content.system_sentence(f2)
+    f2 = scenario_facts(sc, build_model(sc).wind_field.scaled(1.2))
+    assert "peaking at 60 m/s" in system_sentence(f2)
 
 
 # --------------------------------------------------------------------------- verdict
@@ -95,7 +97,7 @@ def _study(runs, increase=2.0e6):
     z = np.linspace(0.0, 2.0e4, 5)
     prof = {"altitude_m": z, "longitudinal_Pa": np.full(5, 200 * MPA), "hoop_Pa": np.full(5, 100 * MPA)}
     prof["strength_ratio"] = strength_ratio(prof["longitudinal_Pa"], prof["hoop_Pa"], ALLOW)
-    steady = {"facts": content.scenario_facts(sc), "allowables": ALLOW.model_dump(),
+    steady = {"facts": scenario_facts(sc), "allowables": ALLOW.model_dump(),
               "profile": prof, "lift_margin": 1.2, "min_tension_N": 1e6,
               "min_strength_ratio": float(prof["strength_ratio"].min()),
               "min_strength_ratio_altitude_m": 0.0}
@@ -117,9 +119,9 @@ def _run(loop, **values):
 
 def test_verdict_is_safe_when_every_limit_holds():
     study = _study([_run("open"), _run("closed")])
-    safe, checks = content.verdict(study)
+    safe, checks = verdict(study)
     assert safe, checks
-    lines = content.summary_lines(study)
+    lines = summary_lines(study)
     assert lines[0].startswith("Verdict: SAFE")
     # R of 200/100 MPa plus the 2 MPa gust, by hand
     r = 1 / math.sqrt((202 / 840) ** 2 - 202 * 100 / 840**2 + (100 / 560) ** 2)
@@ -133,14 +135,14 @@ def test_verdict_is_safe_when_every_limit_holds():
     ({"cut_short": True, "cut_short_reasons": ["ship still moving away at 1.79 m/s"]},
      "only look safe because they were cut short: vhatb-x-T60-closed (ship still moving away")])
 def test_verdict_fails_on_the_ship_or_a_run_cut_short(change, words):
-    safe, checks = content.verdict(_study([_run("open"), _run("closed", **change)]))
+    safe, checks = verdict(_study([_run("open"), _run("closed", **change)]))
     assert not safe
     failed = [text for ok, text in checks if not ok]
     assert len(failed) == 1 and words in failed[0], failed
 
 
 def test_verdict_fails_on_strength():
-    safe, checks = content.verdict(_study([_run("open"), _run("closed")], increase=300 * MPA))
+    safe, checks = verdict(_study([_run("open"), _run("closed")], increase=300 * MPA))
     assert not safe and any("open-loop worst gust" in t for ok, t in checks if not ok)
 
 
@@ -167,7 +169,7 @@ def _ship_run(ship_x, altitude_dev, nt=401):
 
 def test_settling_flags_a_ship_still_drifting_and_a_growing_response():
     from tetherdyn.analysis.metrics import critical_parameters
-    from tetherdyn.scenarios.schema import Ship
+    from tetherdyn.scenarios.schema.ends import Ship
 
     ship = Ship()
     decaying = _ship_run(lambda t: 50 * np.exp(-t / 50) * np.sin(t / 10),
@@ -255,7 +257,7 @@ def test_bode_text_names_the_linear_models_bands():
     bands = {"wind_x_full": [None, None], "wind_y_full": [None, None],
              "wind_x_jet": [1.0e4, 1.4e4], "wind_y_jet": [1.0e4, 1.4e4],
              "wind_x_top": [1.8e4, None], "wind_y_top": [1.8e4, None]}
-    assert content.band_sentence(bands) == ("full: every altitude; jet: 10.0-14.0 km; "
+    assert band_sentence(bands) == ("full: every altitude; jet: 10.0-14.0 km; "
                                             "top: above 18.0 km")
 
 
@@ -265,7 +267,7 @@ def test_build_report_from_a_synthetic_study(tmp_path):
     from plotting.test_plotting import ship_run
     from tetherdyn.analysis.metrics import critical_parameters
     from tetherdyn.io import write_dataset
-    from tetherdyn.scenarios.schema import Ship
+    from tetherdyn.scenarios.schema.ends import Ship
 
     ds = ship_run(nt=21)
     runs = []
@@ -300,7 +302,7 @@ def test_build_report_from_a_synthetic_study(tmp_path):
              base_force_N=[8.7e5, 0.0, 3.6e6], base_force_elevation_deg=76.0,
              trim_thrust_N=[-8.7e5, 0.0, 0.0])
     study.update(mode="quick", elements=10, workers=1, cost_study=[])
-    figs = content.build_report(study, tmp_path)
+    figs = build_report(study, tmp_path)
     md = (tmp_path / "report.md").read_text()
     page = (tmp_path / "report.html").read_text()
     for heading in ("## Contents", "## Summary", "Strength of the composite wall", "System modes",
@@ -322,7 +324,7 @@ def test_build_report_from_a_synthetic_study(tmp_path):
 def test_long_run_sentence_comes_from_the_step_record():
     """The verdict's long-run line reads the closed-loop step run: its length, whether it
     settled (and why not), its peaks."""
-    from tetherdyn.study.content import _long_run
+    from tetherdyn.study.verdict import _long_run
 
     record = {"shape": "step", "loop": "closed", "status": "completed", "case": "vhatb-step",
               "title": "step of the whole profile", "sim_duration_s": 7200.0,

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tetherdyn.model.build import build_model
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.shooting import ContinuousCable, solve_cable
 from tetherdyn.solvers.steady import solve_steady
 

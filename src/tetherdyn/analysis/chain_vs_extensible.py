@@ -9,8 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from tetherdyn.scenarios.loader import loads_scenario, scenario_to_toml
-from tetherdyn.scenarios.schema import BaseKind, Scenario
-from tetherdyn.scenarios.schema import TetherModel as TetherKind
+from tetherdyn.scenarios.schema.ends import BaseKind
+from tetherdyn.scenarios.schema.scenario import Scenario
+from tetherdyn.scenarios.schema.tether import TetherModel as TetherKind
 from tetherdyn.solvers.simulate import simulate
 
 

@@ -5,7 +5,7 @@ peak balloon altitude deviation max_t |z_b(t) - z_b(0)| [m], and peak increase o
 longitudinal stress max_t sigma_l,max(t) - sigma_l,max(0) [Pa] (axial + bending fibre stress).
 Ship effort: peak horizontal displacement, speed and acceleration of node 0, peak change of the
 control force from its trim value, and each against the ship's limits (per horizontal axis, as
-:class:`tetherdyn.scenarios.schema.Ship` defines them).
+:class:`tetherdyn.scenarios.schema.ends.Ship` defines them).
 
 Whether a run was long enough (:func:`settling`): over the last quarter of the run (the end
 window), the ship must not be moving away (its distance from the start grew by less than
@@ -29,7 +29,7 @@ SATURATED = 1.0 - 1e-6  # |thrust| / limit at or above which an axis counts as s
 
 def critical_parameters(ds, ship=None) -> dict:
     """Critical parameters, ship effort and settling of one results dataset (see module doc);
-    ``ship`` (the scenario's :class:`~tetherdyn.scenarios.schema.Ship`) adds the limits."""
+    ``ship`` (the scenario's :class:`~tetherdyn.scenarios.schema.ends.Ship`) adds the limits."""
     z = ds["balloon_altitude"].values
     s = ds["max_longitudinal_stress"].values
     t = ds["time"].values

@@ -11,7 +11,7 @@ exceedance probabilities of limits, and fatigue damage of the tether wall.
   (with its Clopper-Pearson interval) and from the fitted distribution.
 * Fatigue (:func:`fatigue_damage`): rainflow cycles of the stress history (ASTM E1049-85, the
   ``rainflow`` package) against the wall's S-N curve
-  (:class:`~tetherdyn.scenarios.schema.FatigueCurve`), summed by Miner's rule
+  (:class:`~tetherdyn.scenarios.schema.tether.FatigueCurve`), summed by Miner's rule
   D = sum n_i / N_i; the life is the record's duration over D.
 """
 from __future__ import annotations
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from tetherdyn.scenarios.schema import FatigueCurve
+from tetherdyn.scenarios.schema.tether import FatigueCurve
 
 FIT_DISTRIBUTIONS = {"gev": "genextreme", "gumbel": "gumbel_r"}
 BOOTSTRAP_SEED = 20140  # the bootstrap intervals are reproducible
@@ -128,7 +128,7 @@ def cycles(stress) -> np.ndarray:
 
 def cycles_to_failure(stress_range, mean, curve: FatigueCurve) -> np.ndarray:
     """N [-] of the S-N curve at ``stress_range`` [Pa] about ``mean`` [Pa]: Basquin with the
-    Goodman correction (see :class:`~tetherdyn.scenarios.schema.FatigueCurve`); 0 at or above
+    Goodman correction (see :class:`~tetherdyn.scenarios.schema.tether.FatigueCurve`); 0 at or above
     the ultimate mean stress."""
     ds = np.asarray(stress_range, float)
     margin = 1.0 - np.asarray(mean, float) / curve.ultimate

@@ -18,7 +18,8 @@ import numpy as np
 from tetherdyn.errors import ScenarioError, SteadyStateError
 from tetherdyn.model.end_forces import end_forces
 from tetherdyn.model.extensible import TetherModel
-from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+from tetherdyn.scenarios.schema.ends import BaseKind, TopKind
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.steady import (
     NOT_FOUND,
     SteadyState,

@@ -53,7 +53,7 @@ def output_path(text: str) -> Path:
 def default_output(stem: str, suffix: str) -> Path:
     """``results/<stem><suffix>``, the default output of a command; ``stem`` is a scenario
     name, which the schema keeps to a safe file stem, so the path stays inside results/."""
-    from tetherdyn.scenarios.schema import NAME_PATTERN, NAME_RULE
+    from tetherdyn.scenarios.fields import NAME_PATTERN, NAME_RULE
 
     if not NAME_PATTERN.fullmatch(stem):
         raise ScenarioError(f"name = {stem!r}: must be {NAME_RULE}")

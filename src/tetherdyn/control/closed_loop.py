@@ -164,7 +164,7 @@ def controller_for(scenario, model=None, gain_file=None) -> LqrController:
     from tetherdyn.control.design_io import check_fits, load_design  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
     from tetherdyn.model.extensible import _resolve_file  # noqa: PLC0415
-    from tetherdyn.scenarios.schema import Control  # noqa: PLC0415
+    from tetherdyn.scenarios.schema.control import Control  # noqa: PLC0415
     from tetherdyn.solvers.steady import solve_steady  # noqa: PLC0415
 
     if scenario.base.ship is None:

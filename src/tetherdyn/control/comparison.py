@@ -66,7 +66,7 @@ EFFORT = ("ship_peak_thrust_N_horizontal", "ship_peak_speed_m_s_horizontal",
 def ship_variant(scenario, variant: dict):
     """Copy of ``scenario`` with the ``base.ship`` keys of ``variant["ship"]`` and the
     ``control.weights`` keys of ``variant["weights"]`` changed (validated as a scenario)."""
-    from tetherdyn.scenarios.schema import Scenario  # noqa: PLC0415
+    from tetherdyn.scenarios.schema.scenario import Scenario  # noqa: PLC0415
 
     if scenario.base.ship is None:
         raise ScenarioError(f"input models need base.kind = 'ship', not '{scenario.base.kind.value}'")
@@ -83,7 +83,7 @@ def gust_case(scenario, plane: str, duration: float, after_gust: float = AFTER_G
               gust: dict = GUST):
     """Copy of ``scenario`` with the 1-cos ``gust`` (default the jet-level one) of
     ``duration`` s in ``plane``, run for ``after_gust`` s after it ends."""
-    from tetherdyn.scenarios.schema import Gust  # noqa: PLC0415
+    from tetherdyn.scenarios.schema.environment import Gust  # noqa: PLC0415
 
     sc = scenario.model_copy(deep=True)
     sc.environment.gusts = [Gust(axis="x" if plane == "in-plane" else "y", start=GUST_START,

@@ -6,7 +6,7 @@ from tetherdyn.control.integral import design_integral_lqr
 from tetherdyn.control.lqr import design_lqr, input_allowance
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model
-from tetherdyn.scenarios.schema import ControlWeights
+from tetherdyn.scenarios.schema.control import ControlWeights
 from tetherdyn.solvers.linearize import linearize
 from tetherdyn.solvers.steady import has_closed_form
 

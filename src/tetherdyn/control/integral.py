@@ -47,7 +47,7 @@ from tetherdyn.control.lqr import (
     steady_thrust,
 )
 from tetherdyn.errors import ScenarioError
-from tetherdyn.scenarios.schema import ControlWeights, IntegralAction
+from tetherdyn.scenarios.schema.control import ControlWeights, IntegralAction
 
 RANK_TOL = 1e-10  # smallest singular value, relative to the largest, of the scaled rank test
 

@@ -71,7 +71,7 @@ class LqgDesign:
 def design_lqg(lm, design, model, estimator, interval: float, *, plant: SampledPlant | None = None
                ) -> LqgDesign:
     """Kalman filter for ``design`` (an LqrDesign on ``lm``) from the sensors of ``estimator``
-    (:class:`tetherdyn.scenarios.schema.Estimator`); ``model`` is the nonlinear model whose
+    (:class:`tetherdyn.scenarios.schema.control.Estimator`); ``model`` is the nonlinear model whose
     measurement function gives C at the design's x0."""
     from tetherdyn.control.states import state_map  # noqa: PLC0415
 

@@ -23,7 +23,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from tetherdyn.errors import DesignError, ScenarioError
-from tetherdyn.scenarios.schema import ControlWeights
+from tetherdyn.scenarios.schema.control import ControlWeights
 
 # cost output -> (field of ControlWeights giving its allowed size, state used when the linear
 # model has no output of that name); "lean_y" is the difference of two outputs (LEAN)

@@ -29,7 +29,7 @@ CHANNEL = {"in-plane": "wind_x_jet", "out-of-plane": "wind_y_jet"}
 def gust_scenario(scenario, case: str, *, duration: float, start: float = GUST_START):
     """Copy of ``scenario`` with only the ``case`` gust (starting at ``start`` s) and
     ``simulation.duration = duration`` s."""
-    from tetherdyn.scenarios.schema import Gust  # noqa: PLC0415
+    from tetherdyn.scenarios.schema.environment import Gust  # noqa: PLC0415
 
     sc = scenario.model_copy(deep=True)
     sc.environment.gusts = [Gust(axis=CASES[case], start=start, **GUST)]

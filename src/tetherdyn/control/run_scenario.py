@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from tetherdyn.model.build import build_model
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.simulate import SimulationResult, simulate
 from tetherdyn.solvers.steady import as_scenario
 

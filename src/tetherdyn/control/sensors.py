@@ -15,7 +15,7 @@ The measurement matrix C of the linear model is the Jacobian of these functions 
 steady state by central differences (:func:`measurement_matrix`), so the estimator's model
 and the nonlinear loop's measurements come from the same function. Noise figures, sample
 rates and delays come from the data sheets named in
-:class:`tetherdyn.scenarios.schema.Sensors`.
+:class:`tetherdyn.scenarios.schema.control.Sensors`.
 """
 from __future__ import annotations
 
@@ -99,7 +99,7 @@ class SensorSet:
 
     @classmethod
     def from_estimator(cls, estimator) -> "SensorSet":
-        """The ``use``d sensors of a :class:`tetherdyn.scenarios.schema.Estimator`."""
+        """The ``use``d sensors of a :class:`tetherdyn.scenarios.schema.control.Estimator`."""
         specs = [getattr(estimator.sensors, n) for n in estimator.use]
         return cls(names=list(estimator.use),
                    noise=np.concatenate([[s.noise] * len(SIGNALS[n]) for n, s in zip(estimator.use, specs)]),

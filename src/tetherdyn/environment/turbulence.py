@@ -6,7 +6,7 @@ spanning the nodes' initial altitudes, as many points as nodes) and times (step
 ``1 / (8 f_c)`` over the run), and evaluated in the kernels by bilinear interpolation, so
 the right-hand side pays four table look-ups per element for it.
 
-Model (``[environment.turbulence]``, :class:`~tetherdyn.scenarios.schema.Turbulence`):
+Model (``[environment.turbulence]``, :class:`~tetherdyn.scenarios.schema.environment.Turbulence`):
 
 * components u along the local mean wind, v across it (horizontal), w vertical;
 * intensities sigma and scales L by altitude h: the low-altitude law below 1000 ft

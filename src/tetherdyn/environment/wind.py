@@ -28,6 +28,9 @@ Encoding (all float64):
     A generated turbulence field and its grid (:mod:`tetherdyn.environment.turbulence`);
     an empty ``turbulence`` (``n_t = 0``) means none. The ``air_*`` kernels add it to the
     steady wind and the gusts.
+
+The module stays whole (about 500 lines) because the encoding above is defined in one place:
+every kernel that reads it and the :class:`WindField` and CSV reader that write it sit beside it.
 """
 from __future__ import annotations
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 from tetherdyn.environment.wind import WindField
 from tetherdyn.model.chain import build_chain_model
 from tetherdyn.model.extensible import TetherModel, build_extensible_model
-from tetherdyn.scenarios.schema import Scenario
-from tetherdyn.scenarios.schema import TetherModel as TetherKind
+from tetherdyn.scenarios.schema.scenario import Scenario
+from tetherdyn.scenarios.schema.tether import TetherModel as TetherKind
 
 
 def build_model(scenario: Scenario, wind_field: WindField | None = None) -> TetherModel:

@@ -30,8 +30,8 @@ from tetherdyn.model.extensible import TetherModel, Workspace, build_extensible_
 from tetherdyn.model.parameters import tether_properties
 from tetherdyn.physics.base import MOTION_STATIC
 from tetherdyn.physics.chain import link_tensions, node_mobilities
-from tetherdyn.scenarios.schema import Scenario
-from tetherdyn.scenarios.schema import TetherModel as TetherKind
+from tetherdyn.scenarios.schema.scenario import Scenario
+from tetherdyn.scenarios.schema.tether import TetherModel as TetherKind
 
 BAUMGARTE_FRACTION = 0.1  # Baumgarte frequency / transverse frequency bound
 STABLE_STEP = 3.0  # explicit step limit x transverse frequency bound

@@ -21,7 +21,7 @@ import dataclasses
 
 import numpy as np
 
-from tetherdyn.scenarios.schema import TopKind
+from tetherdyn.scenarios.schema.ends import TopKind
 
 
 def top_nodes(model) -> np.ndarray:

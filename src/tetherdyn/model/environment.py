@@ -18,7 +18,7 @@ from tetherdyn.environment.wind import (
     read_wind_csv,
     resolve_wind_table,
 )
-from tetherdyn.scenarios.schema import Environment, Gust, PowerLawWind, UniformWind
+from tetherdyn.scenarios.schema.environment import Environment, Gust, PowerLawWind, UniformWind
 
 
 def atmosphere_of(env: Environment) -> Atmosphere:

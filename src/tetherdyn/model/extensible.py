@@ -9,6 +9,9 @@ The hot path, :func:`evaluate`, is one numba kernel that adds up the force
 kernels of :mod:`tetherdyn.physics` and solves each node's 3x3 mass matrix
 (node mass plus the normal-only added mass of the adjacent elements, plus the
 balloon's added mass at the top node).
+
+The module stays whole (about 500 lines) because the state layout is one contract: laid out by
+:func:`build_extensible_model`, held by :class:`TetherModel` and read by :func:`evaluate`.
 """
 from __future__ import annotations
 
@@ -44,7 +47,8 @@ from tetherdyn.physics.mass import node_acceleration, node_terms
 from tetherdyn.physics.records import Air, BalloonParams, KernelArgs, Nodes, ShipParams, TetherParams, Work
 from tetherdyn.physics.ship import N_REFERENCE, dp_thrust_xy, ship_node_acceleration
 from tetherdyn.physics.tether import axial_forces, bending_forces, distributed_loads, element_geometry
-from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+from tetherdyn.scenarios.schema.ends import BaseKind, TopKind
+from tetherdyn.scenarios.schema.scenario import Scenario
 
 SOURCE_BASE, SOURCE_STATIC = 0, 1
 AXES = "xyz"

@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from tetherdyn.errors import ScenarioError
-from tetherdyn.scenarios.schema import BaseKind
+from tetherdyn.scenarios.schema.ends import BaseKind
 
 
 @dataclass(frozen=True)

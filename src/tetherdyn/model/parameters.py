@@ -11,7 +11,8 @@ import math
 from dataclasses import asdict, dataclass, fields
 
 from tetherdyn.environment.atmosphere import Atmosphere
-from tetherdyn.scenarios.schema import BendingRule, Scenario, TetherModel
+from tetherdyn.scenarios.schema.scenario import Scenario
+from tetherdyn.scenarios.schema.tether import BendingRule, TetherModel
 
 
 @dataclass(frozen=True)

@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from tetherdyn.plotting.common import new_figure, position_floor, readable, save_figure, shade_gusts
-from tetherdyn.scenarios.schema import Ship
+from tetherdyn.scenarios.schema.ends import Ship
 
 
 def ship_limits(ds):
-    """The run's :class:`~tetherdyn.scenarios.schema.Ship` (limits), from its stored TOML."""
+    """The run's :class:`~tetherdyn.scenarios.schema.ends.Ship` (limits), from its stored TOML."""
     try:
         data = tomllib.loads(ds.attrs.get("scenario_toml", ""))
     except tomllib.TOMLDecodeError:

@@ -3,8 +3,9 @@
 >>> from tetherdyn.scenarios import load_scenario, list_builtin
 >>> s = load_scenario("vhatb", {"simulation.duration": 60.0})
 
-The schema (pydantic) is imported on first use of a model name, so that listing the
-built-in scenarios does not pay for it.
+The schema (pydantic, :mod:`tetherdyn.scenarios.schema`) is imported on first use of
+``Scenario``, so that listing the built-in scenarios does not pay for it; its other tables are
+imported from their modules.
 """
 from __future__ import annotations
 
@@ -33,10 +34,9 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:  # PEP 562: schema names on demand
-    schema = importlib.import_module("tetherdyn.scenarios.schema")
+def __getattr__(name: str) -> Any:  # PEP 562: the schema on demand
     if name == "schema":
-        return schema
-    if name.startswith("_") or not hasattr(schema, name):
-        raise AttributeError(f"module 'tetherdyn.scenarios' has no attribute {name!r}")
-    return getattr(schema, name)
+        return importlib.import_module("tetherdyn.scenarios.schema")
+    if name == "Scenario":
+        return importlib.import_module("tetherdyn.scenarios.schema.scenario").Scenario
+    raise AttributeError(f"module 'tetherdyn.scenarios' has no attribute {name!r}")

@@ -3,7 +3,7 @@
 Public functions:
 
 - :func:`load_scenario` -- a built-in name or a TOML path, plus dotted-key overrides, to a
-  validated :class:`~tetherdyn.scenarios.schema.Scenario`;
+  validated :class:`~tetherdyn.scenarios.schema.scenario.Scenario`;
 - :func:`loads_scenario` -- the same from TOML text;
 - :func:`scenario_to_toml` -- a Scenario back to TOML text (round-trips through the loader);
 - :func:`list_builtin`, :func:`builtin_text`, :func:`builtin_dir` -- the scenarios shipped
@@ -30,7 +30,7 @@ from tetherdyn.scenarios.messages import describe_error, join_key, toml_value
 from tetherdyn.scenarios.named_files import check_named_files
 
 if TYPE_CHECKING:
-    from tetherdyn.scenarios.schema import Scenario
+    from tetherdyn.scenarios.schema.scenario import Scenario
 
 __all__ = [
     "load_scenario",
@@ -148,7 +148,7 @@ def loads_scenario(
 ) -> "Scenario":
     """Like :func:`load_scenario` but from TOML ``text``; ``source_dir`` resolves relative file
     names in it, ``label`` names it in error messages."""
-    from tetherdyn.scenarios.schema import Scenario  # noqa: PLC0415 (pydantic on first validation: listing scenarios stays fast)
+    from tetherdyn.scenarios.schema.scenario import Scenario  # noqa: PLC0415 (pydantic on first validation: listing scenarios stays fast)
 
     if not isinstance(text, str):
         raise TypeError(f"loads_scenario: text must be a str of TOML, not {type(text).__name__}")

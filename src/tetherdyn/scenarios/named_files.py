@@ -24,7 +24,7 @@ from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.gain_file import design_problem
 
 if TYPE_CHECKING:
-    from tetherdyn.scenarios.schema import Scenario
+    from tetherdyn.scenarios.schema.scenario import Scenario
 
 MOTION_COLUMNS = ("time_s", "x_m", "y_m")  # required; z_m optional
 MAX_TABLE_BYTES = 50_000_000

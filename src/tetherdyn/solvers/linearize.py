@@ -35,6 +35,10 @@ stress), linearised there. The bending stress k_b |beta| (d/2)/I has a kink at a
 straight node, so where the node's angle beta is below BETA_LINEAR its term is left
 out of the linearisation (a displacement of that fraction of an element length would
 already flip it); ``y0`` keeps it.
+
+This module holds the driver :func:`linearize` and the :class:`LinearModel` record; the routes
+are in :mod:`.linear_numerical` and :mod:`.linear_closed_form`, the outputs in
+:mod:`.linear_outputs`, the state-space assembly in :mod:`.linear_state_space`.
 """
 from __future__ import annotations
 
@@ -44,20 +48,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
 
-from tetherdyn.environment.wind import GUST_RAMP, GUST_STEP, WindField
+from tetherdyn.environment.wind import WindField
 from tetherdyn.errors import LinearisationError, SteadyStateError
-from tetherdyn.model.extensible import TetherModel
-from tetherdyn.numerics.differences import SparseDifferentiator
-from tetherdyn.numerics.tangent import WindBand, mass_matrix, tangent_matrices
-from tetherdyn.physics.stresses import axial_stress, bending_stress
+from tetherdyn.numerics.tangent import WindBand
+from tetherdyn.solvers.linear_closed_form import closed_form_second_order
+from tetherdyn.solvers.linear_numerical import numerical_second_order
+from tetherdyn.solvers.linear_outputs import output_set, output_values
+from tetherdyn.solvers.linear_state_space import REFERENCE_STATES, dense, state_space
 
 METHODS = ("numerical", "closed-form")
-REL_STEP = 1e-6  # position step, of the element length
-VELOCITY_STEP = 1e-5  # velocity and wind-offset step, of the largest wind speed (at least 1 m/s)
-OUTPUT_VELOCITY_FACTOR = 1000.0  # larger velocity step for the outputs (see _numerical)
-BETA_LINEAR = 1e-3  # rad: a smaller bend angle leaves its bending stress out of the linear max_stress
 
 
 @dataclass
@@ -130,7 +130,6 @@ class LinearModel:
         return cls(**read_linear_model(path))
 
 
-# --------------------------------------------------------------------------- inputs, outputs
 def wind_bands(top_altitude: float) -> list[WindBand]:
     """The six disturbance inputs: x and y wind offsets over the whole height, the jet
     band (10-14 km when the top is above 5 km, else 50-70 % of its altitude) and the
@@ -139,298 +138,6 @@ def wind_bands(top_altitude: float) -> list[WindBand]:
     spans = {"full": (-math.inf, math.inf), "jet": jet, "top": (0.9 * top_altitude, math.inf)}
     return [WindBand(f"wind_{'xy'[axis]}_{name}", axis, lo, hi)
             for name, (lo, hi) in spans.items() for axis in (0, 1)]
-
-
-@dataclass
-class _Outputs:
-    """Output definitions at an equilibrium: names, units and what each reads."""
-
-    names: list
-    units: list
-    stress_element: int  # 0-based element of max_stress
-    stress_node: int  # node whose bending stress enters max_stress (-1: none)
-    bending_linear: bool  # its angle is at least BETA_LINEAR: the bending term is linearised
-
-
-def _output_set(model: TetherModel) -> _Outputs:
-    from tetherdyn.solvers.steady import stresses  # noqa: PLC0415
-
-    w = model.work
-    _, bending, longitudinal = stresses(model, w.tension, w.moment)
-    j = int(np.argmax(longitudinal))
-    node = j if bending[j] >= bending[j + 1] else j + 1
-    names = ["balloon_altitude", "top_tension", "base_tension", "max_stress"]
-    units = ["m", "N", "N", "Pa"]
-    if model.is_ship:
-        names += ["ship_x", "ship_y"]
-        units += ["m", "m"]
-    names += ["balloon_x", "balloon_y"]
-    units += ["m", "m"]
-    beta = w.moment[node] / model.kb[node] if model.kb[node] > 0.0 else 0.0
-    return _Outputs(names, units, j, node if bending[node] > 0.0 else -1, beta >= BETA_LINEAR)
-
-
-def _output_values(model: TetherModel, outputs: _Outputs, linearised: bool = False) -> np.ndarray:
-    """Output vector from the work arrays of the last evaluation (absolute values);
-    ``linearised`` leaves out a bending term that is not linearised (see BETA_LINEAR)."""
-    w = model.work
-    tp = model.tether
-    stress = float(axial_stress(w.tension[outputs.stress_element], tp.wall_area))
-    if outputs.stress_node >= 0 and (outputs.bending_linear or not linearised):
-        stress += float(bending_stress(w.moment[outputs.stress_node], tp.outer_diameter,
-                                       tp.second_moment))
-    top = w.r[-1]
-    values = {"balloon_altitude": top[2], "top_tension": w.tension[-1],
-              "base_tension": w.tension[0], "max_stress": stress, "ship_x": w.r[0, 0],
-              "ship_y": w.r[0, 1], "balloon_x": top[0], "balloon_y": top[1]}
-    return np.array([values[n] for n in outputs.names])
-
-
-def _closed_form_outputs(model: TetherModel, outputs: _Outputs) -> tuple[np.ndarray, np.ndarray]:
-    """(C_q, C_v) output rows over dq and dq' from the element geometry (closed form)."""
-    from tetherdyn.numerics.tangent import free_indices  # noqa: PLC0415
-
-    w = model.work
-    n = model.n_nodes
-    tp = model.tether
-    cq = np.zeros((len(outputs.names), 3 * n))
-    cv = np.zeros_like(cq)
-
-    def tension_row(row, j, scale=1.0):
-        if tp.slack and w.length[j] <= model.l0[j]:
-            return
-        e = w.unit[j]
-        cq[row, 3 * (j + 1):3 * (j + 2)] += scale * model.k[j] * e
-        cq[row, 3 * j:3 * (j + 1)] -= scale * model.k[j] * e
-        cv[row, 3 * (j + 1):3 * (j + 2)] += scale * model.c[j] * e
-        cv[row, 3 * j:3 * (j + 1)] -= scale * model.c[j] * e
-
-    for row, name in enumerate(outputs.names):
-        if name == "balloon_altitude":
-            cq[row, 3 * (n - 1) + 2] = 1.0
-        elif name in ("balloon_x", "balloon_y"):
-            cq[row, 3 * (n - 1) + "xy".index(name[-1])] = 1.0
-        elif name in ("ship_x", "ship_y"):
-            cq[row, "xy".index(name[-1])] = 1.0
-        elif name == "top_tension":
-            tension_row(row, n - 2)
-        elif name == "base_tension":
-            tension_row(row, 0)
-        elif name == "max_stress":
-            tension_row(row, outputs.stress_element, float(axial_stress(1.0, tp.wall_area)))
-            i = outputs.stress_node
-            if i >= 0 and outputs.bending_linear:
-                a, b = w.unit[i - 1], w.unit[i]
-                c = float(a @ b)
-                s = float(np.linalg.norm(np.cross(a, b)))
-                # d beta = -(d cos beta) / sin beta; d cos / d d_a = (b - a c) / l_a
-                ga = -(b - a * c) / (w.length[i - 1] * s)
-                gb = -(a - b * c) / (w.length[i] * s)
-                # d sigma_b / d beta: the bending stress of the moment k_b per radian
-                f = float(bending_stress(model.kb[i], tp.outer_diameter, tp.second_moment))
-                cq[row, 3 * (i - 1):3 * i] -= f * ga
-                cq[row, 3 * i:3 * (i + 1)] += f * (ga - gb)
-                cq[row, 3 * (i + 1):3 * (i + 2)] += f * gb
-    free = free_indices(model)
-    return cq[:, free], cv[:, free]
-
-
-# --------------------------------------------------------------------------- routes
-@dataclass
-class _SecondOrder:
-    M: sp.spmatrix
-    K: np.ndarray
-    C: np.ndarray
-    B_u: np.ndarray
-    B_w: np.ndarray
-    B_wdot: np.ndarray
-    Cq: np.ndarray
-    Cv: np.ndarray
-
-
-def _perturbed_wind(steady: WindField, band: WindBand, amplitude: float, rate: bool) -> WindField:
-    """The steady wind plus a uniform offset (a step gust that has already risen) of
-    ``amplitude`` in ``band``, or (``rate``) a ramp starting at t = 0, so that at t = 0
-    the offset is zero and its rate ``amplitude`` per second."""
-    shape, start = (GUST_RAMP, 0.0) if rate else (GUST_STEP, -2.0)
-    gust = np.array([[shape, band.axis, amplitude, start, 1.0, band.z_lo, band.z_hi, 0.0]])
-    return WindField(steady.spec, steady.table, gust)
-
-
-def _richardson(fun, h: float) -> np.ndarray:
-    """2 D(h) - D(2h), D(h) = (fun(h) - fun(-h)) / 2h."""
-    d1 = (fun(h) - fun(-h)) / (2.0 * h)
-    d2 = (fun(2.0 * h) - fun(-2.0 * h)) / (4.0 * h)
-    return 2.0 * d1 - d2
-
-
-def _steps(model, wind: WindField) -> np.ndarray:
-    """Difference steps: REL_STEP of the element length [m] for positions, VELOCITY_STEP of
-    the largest wind speed along the tether [m/s] for velocities (and wind offsets)."""
-    nd = model.n_dof
-    z = model.work.r[:, 2]
-    speed = max(float(np.max(np.linalg.norm(wind.steady(z), axis=1))), 1.0)
-    return np.concatenate([np.full(nd, REL_STEP * model.tether.element_length),
-                           np.full(nd, VELOCITY_STEP * speed)])
-
-
-def _state_jacobian(model, y0: np.ndarray, wind: WindField, sparse: bool) -> np.ndarray:
-    """d(dy/dt)/dy at y0 (dense array), Richardson-extrapolated central differences."""
-    out = np.empty_like(y0)
-
-    def fun(dy):
-        return model.rhs_into(0.0, y0 + dy, out, wind).copy()
-
-    steps = _steps(model, wind)
-    n = y0.size
-    if sparse:
-        pattern = model.jacobian_sparsity()
-        d1 = SparseDifferentiator(pattern, steps, rel_step=1.0)(fun, np.zeros(n))
-        d2 = SparseDifferentiator(pattern, steps, rel_step=2.0)(fun, np.zeros(n))
-        return (2.0 * d1 - d2).toarray()
-    return _columns(fun, steps, np.arange(n), n)
-
-
-def _columns(fun, steps: np.ndarray, columns, n: int) -> np.ndarray:
-    """Richardson differences of ``fun(dy)`` for the given state columns, one at a time."""
-    jac = None
-    for col in columns:
-        unit = np.zeros(n)
-        unit[col] = 1.0
-        d = _richardson(lambda h: fun(h * unit), steps[col])
-        if jac is None:
-            jac = np.zeros((d.size, n))
-        jac[:, col] = d
-    return jac
-
-
-def _numerical(model, y0, wind, bands, n_control, outputs, sparse=True) -> _SecondOrder:
-    nd = model.n_dof
-    jac = _state_jacobian(model, y0, wind, sparse)
-    model.rhs_into(0.0, y0, np.empty_like(y0), wind)
-    mass = mass_matrix(model)
-    out = np.empty_like(y0)
-
-    def acc(wf, t=0.0):
-        return model.rhs_into(t, y0, out, wf)[nd:].copy()
-
-    steps = _steps(model, wind)
-    h = steps[-1]
-    b_w = np.column_stack([_richardson(lambda a: acc(_perturbed_wind(wind, b, a, False)), h)
-                           for b in bands]) if bands else np.zeros((nd, 0))
-    b_wd = np.column_stack([_richardson(lambda a: acc(_perturbed_wind(wind, b, a, True)), h)
-                            for b in bands]) if bands else np.zeros((nd, 0))
-    thrust0, reference0 = model.thrust.copy(), model.reference.copy()
-    force = REL_STEP * model.tether.mass_per_length * model.tether.length * model.gravity
-    # the ship's inputs (closed_form.ship_input_matrix): thrust_x, thrust_y, or the DP
-    # reference's a, r, v (entries of model.reference) with steps of ~`force` in thrust
-    dp = model.is_ship and model.ship_props.dp
-    inputs = ([(model.reference, i, force / model.ship_props.mass / scale) for i, scale in
-               ((5, 1.0), (6, 1.0), (1, model.ship_props.omega**2), (2, model.ship_props.omega**2),
-                (3, 2.0 * model.ship_props.zeta * model.ship_props.omega),
-                (4, 2.0 * model.ship_props.zeta * model.ship_props.omega))] if dp else
-              [(model.thrust, axis, force) for axis in range(n_control)])
-
-    def acc_input(array, i, value):
-        model.thrust[:], model.reference[:] = thrust0, reference0
-        array[i] += value
-        return acc(wind)
-
-    b_u = np.column_stack([_richardson(lambda a: acc_input(array, i, a), step)
-                           for array, i, step in inputs]) if inputs else np.zeros((nd, 0))
-    model.thrust[:], model.reference[:] = thrust0, reference0
-
-    def out_values(dy):
-        model.rhs_into(0.0, y0 + dy, out, wind)
-        return _output_values(model, outputs, linearised=True)
-
-    # the outputs are at most quadratic in the velocities (damping, the chain's centripetal
-    # terms), for which central differences are exact: a larger step beats round-off there
-    out_steps = steps.copy()
-    out_steps[nd:] *= OUTPUT_VELOCITY_FACTOR
-    c_out = _columns(out_values, out_steps, _output_columns(model, outputs), 2 * nd)
-    model.rhs_into(0.0, y0, out, wind)
-    md = mass.toarray()
-    return _SecondOrder(M=mass, K=-md @ jac[nd:, :nd], C=-md @ jac[nd:, nd:], B_u=md @ b_u,
-                        B_w=md @ b_w, B_wdot=md @ b_wd, Cq=c_out[:, :nd], Cv=c_out[:, nd:])
-
-
-def _output_columns(model, outputs: _Outputs) -> np.ndarray:
-    """State columns the outputs can depend on (all of them unless the model is local)."""
-    nd = model.n_dof
-    if type(model) is not TetherModel:
-        return np.arange(2 * nd)
-    j, n = outputs.stress_element, model.n_nodes
-    nodes = {0, 1, n - 2, n - 1, j, j + 1}
-    if outputs.stress_node >= 0 and outputs.bending_linear:
-        nodes |= {outputs.stress_node - 1, outputs.stress_node, outputs.stress_node + 1}
-    idx = np.concatenate([model.dof[i][model.dof[i] >= 0] for i in sorted(nodes) if 0 <= i < n])
-    return np.concatenate([idx, idx + nd])
-
-
-def _closed_form(model, y0, wind, bands, n_control, outputs) -> _SecondOrder:
-    nd = model.n_dof
-    tg = tangent_matrices(model, y0[:nd], wind, bands, n_control)
-    model.rhs_into(0.0, y0, np.empty_like(y0), wind)
-    cq, cv = _closed_form_outputs(model, outputs)
-    return _SecondOrder(M=tg.M, K=tg.K, C=tg.C, B_u=tg.B_u, B_w=tg.B_w, B_wdot=tg.B_wdot,
-                        Cq=cq, Cv=cv)
-
-
-def _dense(x) -> np.ndarray:
-    return x.toarray() if sp.issparse(x) else np.asarray(x)
-
-
-def _state_space(model, so: _SecondOrder, n_control: int):
-    """A, B, C, D from the second-order matrices (module docstring); the model must
-    have been evaluated at the equilibrium (for M^-1). A ship with the motion input gets
-    its DP reference as four more states (:func:`_with_reference`)."""
-    if model.is_ship and model.ship_props.dp:
-        return _with_reference(_state_space_q(model, so, so.B_u.shape[1]), model.n_dof)
-    return _state_space_q(model, so, n_control)
-
-
-REFERENCE_STATES = ["ship_ref.x", "ship_ref.y", "ship_ref.vx", "ship_ref.vy"]
-
-
-def _with_reference(abcd, nd: int):
-    """The motion input's state space: x = [dq, dq', dr_ref, dv_ref], input the reference
-    acceleration a (r_ref' = v_ref, v_ref' = a), from the model over (dq, dq') whose six
-    ship inputs are (a, r_ref, v_ref) (:func:`tetherdyn.numerics.tangent.ship_input_matrix`)."""
-    A, B, C, D = abcd
-    n = 2 * nd
-    n_w = B.shape[1] - 6
-    Aa = np.zeros((n + 4, n + 4))
-    Aa[:n, :n] = A
-    Aa[:n, n:] = B[:, 2:6]
-    Aa[n:n + 2, n + 2:] = np.eye(2)
-    Ba = np.zeros((n + 4, 2 + n_w))
-    Ba[:n, :2] = B[:, :2]
-    Ba[n + 2:, :2] = np.eye(2)
-    Ba[:n, 2:] = B[:, 6:]
-    Ca = np.hstack([C, np.zeros((C.shape[0], 4))])
-    Da = np.hstack([D[:, :2], D[:, 6:]])
-    return Aa, Ba, Ca, Da
-
-
-def _state_space_q(model, so: _SecondOrder, n_control: int):
-    """A, B, C, D over (dq, dq') with ``n_control`` columns of B_u."""
-    nd = model.n_dof
-    minv = mass_matrix(model, inverse=True)
-    e = _dense(minv @ so.B_wdot)  # (nd, n_w)
-    A = np.zeros((2 * nd, 2 * nd))
-    A[:nd, nd:] = np.eye(nd)
-    A[nd:, :nd] = -_dense(minv @ so.K)
-    A[nd:, nd:] = -_dense(minv @ so.C)
-    n_w = so.B_w.shape[1]
-    B = np.zeros((2 * nd, n_control + n_w))
-    B[nd:, :n_control] = _dense(minv @ so.B_u)
-    B[:nd, n_control:] = e
-    B[nd:, n_control:] = _dense(minv @ (so.B_w - so.C @ e))
-    C = np.hstack([so.Cq, so.Cv])
-    D = np.zeros((C.shape[0], n_control + n_w))
-    D[:, n_control:] = so.Cv @ e
-    return A, B, C, D
 
 
 def _as_model(source):
@@ -479,16 +186,16 @@ def linearize(source, method: str = "auto", *, steady=None, sparse: bool = True)
         model.reference[1:3] = st.state[model.dof[0, :2]]
     y0 = st.state
     model.rhs_into(0.0, y0, np.empty_like(y0), wind)
-    outputs = _output_set(model)
-    out0 = _output_values(model, outputs)
+    outputs = output_set(model)
+    out0 = output_values(model, outputs)
     bands = wind_bands(float(model.work.r[-1, 2]))
     t0 = time.perf_counter()
     if method == "numerical":
-        so = _numerical(model, y0, wind, bands, 6 if dp else n_control, outputs, sparse)
+        so = numerical_second_order(model, y0, wind, bands, 6 if dp else n_control, outputs, sparse)
     else:
-        so = _closed_form(model, y0, wind, bands, 6 if dp else n_control, outputs)
+        so = closed_form_second_order(model, y0, wind, bands, 6 if dp else n_control, outputs)
     model.rhs_into(0.0, y0, np.empty_like(y0), wind)
-    A, B, C, D = _state_space(model, so, n_control)
+    A, B, C, D = state_space(model, so, n_control)
     t_route = time.perf_counter() - t0
     controls = (["accel_x", "accel_y"] if dp else ["thrust_x", "thrust_y"])[:n_control]
     u0 = np.zeros(2) if dp else st.thrust[:n_control].copy()
@@ -496,8 +203,8 @@ def linearize(source, method: str = "auto", *, steady=None, sparse: bool = True)
         A=A, B=B, C=C, D=D, state_names=model.state_names() + (REFERENCE_STATES if dp else []),
         input_names=controls + [b.name for b in bands], output_names=outputs.names,
         n_control=n_control, x0=np.concatenate([y0, model.reference[1:5]]) if dp else y0.copy(),
-        y0=out0, M=_dense(so.M), C_damping=_dense(so.C),
-        K=_dense(so.K), B_u=so.B_u[:, :n_control], B_w=so.B_w,
+        y0=out0, M=dense(so.M), C_damping=dense(so.C),
+        K=dense(so.K), B_u=so.B_u[:, :n_control], B_w=so.B_w,
         B_wdot=so.B_wdot, scenario_name=model.scenario.name, u0=u0,
         input_units=["m/s^2" if dp else "N"] * n_control + ["m/s"] * len(bands),
         output_units=outputs.units,

@@ -30,7 +30,8 @@ from scipy import integrate, optimize
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.environment import atmosphere_of, wind_field_of
 from tetherdyn.model.parameters import balloon_properties, tether_properties
-from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+from tetherdyn.scenarios.schema.ends import BaseKind, TopKind
+from tetherdyn.scenarios.schema.scenario import Scenario
 
 SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
 

@@ -33,7 +33,8 @@ from tetherdyn.model.build import build_model
 from tetherdyn.model.extensible import TetherModel
 from tetherdyn.model.lift import check_lift, lift_balance
 from tetherdyn.numerics.samples import allocate_recording
-from tetherdyn.scenarios.schema import Scenario, Solver
+from tetherdyn.scenarios.schema.scenario import Scenario
+from tetherdyn.scenarios.schema.simulation import Solver
 from tetherdyn.solvers.driver import drive
 from tetherdyn.solvers.run_output import SimulationResult, sample_times
 from tetherdyn.solvers.segments import segment_boundaries

@@ -38,7 +38,8 @@ from tetherdyn.model.extensible import TetherModel
 from tetherdyn.numerics.differences import SparseDifferentiator
 from tetherdyn.numerics.equilibrium import Equations, Outcome, continuation, newton
 from tetherdyn.physics.stresses import axial_stress, bending_stress, longitudinal_stress
-from tetherdyn.scenarios.schema import BaseKind, Scenario, TopKind
+from tetherdyn.scenarios.schema.ends import BaseKind, TopKind
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.shooting import solve_cable
 
 HELD_BASES = (BaseKind.fixed, BaseKind.prescribed, BaseKind.ship)

@@ -18,7 +18,7 @@ from tetherdyn.model.extensible import TetherModel
 from tetherdyn.numerics import radau_kernels as K
 from tetherdyn.numerics.radau import Radau
 from tetherdyn.numerics.samples import Recording, record_model, record_sample
-from tetherdyn.scenarios.schema import Solver
+from tetherdyn.scenarios.schema.simulation import Solver
 from tetherdyn.solvers.segments import max_step, segment_max_step
 
 SOLVER_CLASSES = {

@@ -10,11 +10,11 @@ from tetherdyn.control import closed_loop, lqr
 from tetherdyn.control.integral import design_integral_lqr
 from tetherdyn.control.lqg import design_lqg
 from tetherdyn.control.margins import design_margins
-from tetherdyn.scenarios.schema import Control
+from tetherdyn.scenarios.schema.control import Control
 from tetherdyn.solvers.linearize import linearize
 
 # LQR weightings of the cost-function study: changes to the scenario's [control.weights]
-# (tetherdyn.scenarios.schema.ControlWeights, Bryson's rule: each term weighted by
+# (tetherdyn.scenarios.schema.control.ControlWeights, Bryson's rule: each term weighted by
 # 1/(allowed size)^2). "closed" is the scenario's own (nominal) design.
 WEIGHTINGS = {
     "closed": {},

@@ -21,7 +21,7 @@ from tetherdyn.model.build import build_model
 from tetherdyn.model.extensible import TetherModel
 from tetherdyn.physics.stresses import bore_pressure, hoop_stress
 from tetherdyn.scenarios.loader import load_scenario
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.steady import solve_steady, stresses
 from tetherdyn.study.strength import allowables_of, strength_ratio
 

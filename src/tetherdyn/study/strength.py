@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tetherdyn.scenarios.schema import Tether, WallAllowables
+from tetherdyn.scenarios.schema.tether import Tether, WallAllowables
 
 
 def allowables_of(tether: Tether) -> tuple[WallAllowables, str]:
@@ -28,7 +28,7 @@ def allowables_of(tether: Tether) -> tuple[WallAllowables, str]:
     if tether.allowables is not None:
         return tether.allowables, "the scenario's [tether.allowables]"
     return WallAllowables(), ("the default aramid/epoxy filament-wound wall "
-                              "(tetherdyn.scenarios.schema.WallAllowables)")
+                              "(tetherdyn.scenarios.schema.tether.WallAllowables)")
 
 
 def tsai_hill_index(axial, hoop, allow: WallAllowables) -> np.ndarray:

@@ -2,7 +2,7 @@
 N seeds, open and closed loop.
 
 Each run is the ship-based VHATB scenario without gusts, with ``[environment.turbulence]`` at
-its defaults (:class:`~tetherdyn.scenarios.schema.Turbulence`: von Karman, MIL-F-8785C
+its defaults (:class:`~tetherdyn.scenarios.schema.environment.Turbulence`: von Karman, MIL-F-8785C
 probability of exceedance 1e-5, "severe", the fact sheet's design/stress level) and one seed.
 The section gives, per loop, the distribution of the per-run peaks of the critical parameters,
 their extreme-value fit and return values (GEV from :data:`GEV_MIN_RUNS` runs on, Gumbel
@@ -18,7 +18,8 @@ import numpy as np
 
 from tetherdyn.analysis.statistics import exceedance, fatigue_damage, fit_extremes
 from tetherdyn.io.results import read_dataset
-from tetherdyn.scenarios.schema import FatigueCurve, Turbulence
+from tetherdyn.scenarios.schema.environment import Turbulence
+from tetherdyn.scenarios.schema.tether import FatigueCurve
 from tetherdyn.study.cases import Case, Run
 
 SEEDS = {"full": 20, "quick": 3}

@@ -17,7 +17,8 @@ from tetherdyn.scenarios.loader import load_scenario
 from tetherdyn.study import cases as C
 from tetherdyn.study import control
 from tetherdyn.study import turbulence as turb
-from tetherdyn.study.content import build_report, scenario_facts
+from tetherdyn.study.content import build_report
+from tetherdyn.study.facts import scenario_facts
 from tetherdyn.study.linear import linear_section
 from tetherdyn.study.manifest import Manifest, configuration_hash
 from tetherdyn.study.runner import Interrupted, run_all

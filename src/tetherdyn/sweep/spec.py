@@ -88,7 +88,7 @@ class Task:
 
     run_id: str
     inputs: dict  # dotted key -> value, as varied
-    scenario: Any  # tetherdyn.scenarios.schema.Scenario
+    scenario: Any  # tetherdyn.scenarios.schema.scenario.Scenario
 
 
 @dataclass

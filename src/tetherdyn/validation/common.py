@@ -6,7 +6,7 @@ import copy
 import numpy as np
 
 from tetherdyn.model.build import build_model
-from tetherdyn.scenarios.schema import Scenario
+from tetherdyn.scenarios.schema.scenario import Scenario
 from tetherdyn.solvers.steady import SteadyState, solve_steady
 from tetherdyn.validation import Check
 

@@ -72,7 +72,7 @@ def read_weights(path: Path):
     """ControlWeights from a TOML file: the keys at top level, or under [weights] or
     [control.weights]; ScenarioError naming the file, the key and what is allowed."""
     from tetherdyn.scenarios.loader import read_toml_file, validate_table  # noqa: PLC0415
-    from tetherdyn.scenarios.schema import ControlWeights  # noqa: PLC0415
+    from tetherdyn.scenarios.schema.control import ControlWeights  # noqa: PLC0415
 
     label = f"--weights {str(path)!r}"
     data = read_toml_file(path, label)
@@ -120,7 +120,7 @@ def cmd_control(args: argparse.Namespace) -> int:
     from tetherdyn.jit_cache import MODEL_KERNELS
     from tetherdyn.model.build import build_model
     from tetherdyn.scenarios.loader import scenario_to_toml
-    from tetherdyn.scenarios.schema import Control
+    from tetherdyn.scenarios.schema.control import Control
     from tetherdyn.solvers.linearize import linearize
     from tetherdyn.solvers.steady import solve_steady
 

@@ -54,7 +54,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from tetherdyn.io.results import write_dataset
     from tetherdyn.jit_cache import CHAIN_KERNELS, RUN_KERNELS
     from tetherdyn.scenarios.loader import scenario_to_toml
-    from tetherdyn.scenarios.schema import TetherModel
+    from tetherdyn.scenarios.schema.tether import TetherModel
 
     announce_compile(CHAIN_KERNELS if scenario.tether.model is TetherModel.inextensible else RUN_KERNELS)
 
