@@ -1,5 +1,6 @@
-"""Integral action (station keeping): exact rejection of a constant disturbance, the rank
-condition, anti-windup, and the 2 h whole-profile step on the nonlinear model."""
+"""Integral action (station keeping) for both ship inputs: exact rejection of a constant
+disturbance, the rank condition, anti-windup, and the 2 h whole-profile step on the nonlinear
+model (thrust input; motion input through the DP loop)."""
 from __future__ import annotations
 
 import numpy as np
@@ -68,7 +69,7 @@ def test_rank_condition_refuses_outputs_no_steady_input_holds():
     lm = pushed_ship()
     with pytest.raises(ScenarioError) as err:  # two integrators, one input
         design_integral_lqr(lm, WEIGHTS, IntegralAction(outputs=["ship_x", "balloon_altitude"]))
-    assert "2 integrators" in str(err.value) and "1 thrust inputs" in str(err.value)
+    assert "2 integrators" in str(err.value) and "1 control inputs" in str(err.value)
     # the altitude here does not depend on where the ship is (translation invariance)
     A, B = np.asarray(lm.A), np.asarray(lm.B)[:, :1]
     why = rank_problem(A, B, np.array([[0.0, 0.0]]), ["balloon_altitude"])
@@ -106,18 +107,24 @@ def test_station_is_a_translation_of_the_set_point():
                                   [10.0, -4.0, 12.0, 3.0, 4.0, 5.0])
 
 
-def _step_settles(elements: int | None) -> dict:
+def _step_settles(elements: int | None, ship_input: str = "thrust") -> dict:
     """vhatb-step (+5 m/s over the whole profile from 60 s) for 2 h with the scenario's
-    controller (integral action on by default): the settling figures."""
+    controller (integral action on by default) and the given ship input: the settling figures
+    and, for the motion input, the largest commanded reference acceleration and speed."""
+    from tetherdyn.control.closed_loop import controller_for
     from tetherdyn.control.run_scenario import run
+    from tetherdyn.model.build import build_model
     from tetherdyn.scenarios.loader import load_scenario
 
-    over = {"simulation.duration": 7200.0}
+    over = {"simulation.duration": 7200.0, "base.ship.input": ship_input}
     if elements is not None:
         over["tether.elements"] = elements
     sc = load_scenario("vhatb-step", over)
     assert sc.control.integral.enabled
-    result = run(sc)
+    model = build_model(sc)
+    ctl = controller_for(sc, model)
+    assert ctl.integrators is not None
+    result = run(sc, model=model, controller=ctl)
     ds = result.dataset
     t = ds["time"].values
     pos = ds["position"].values[:, 0, :2] - ds["position"].values[0, 0, :2]
@@ -127,11 +134,18 @@ def _step_settles(elements: int | None) -> dict:
     last20, last30 = t >= t[-1] - 1200.0, t >= t[-1] - 1800.0
     out = {"peak_displacement_m": disp.max(), "final_displacement_m": disp[-1],
            "last20_max_speed_m_s": np.hypot(vel[last20, 0], vel[last20, 1]).max(),
+           "last20_drift_m_s": (disp[-1] - disp[last20][0]) / 1200.0,
            "last30_displacement_start_m": disp[last30][0], "last30_displacement_max_m": disp[last30].max(),
            "peak_altitude_m": np.abs(dz).max(), "final_altitude_m": dz[-1],
            "last30_altitude_range_m": np.ptp(dz[last30]),
-           "thrust_fraction": result.summary["ship_thrust_fraction"]}
-    print(f"\nvhatb-step N={elements or sc.tether.elements}, 7200 s: {out}")
+           **{k: result.summary[k] for k in ("ship_thrust_fraction", "ship_speed_fraction",
+                                             "ship_acceleration_fraction", "control_updates_limited")}}
+    if ship_input == "motion":  # the reference at the end of each interval, as commanded
+        refs = np.array(ctl.log["reference"])
+        out["reference_acceleration_fraction"] = np.abs(refs[:, 5:7]).max() / sc.base.ship.max_acceleration
+        out["reference_speed_fraction"] = (np.abs(refs[:, 3:5] + sc.control.interval * refs[:, 5:7]).max()
+                                           / sc.base.ship.max_speed)
+    print(f"\nvhatb-step {ship_input} N={elements or sc.tether.elements}, 7200 s: {out}")
     return out
 
 
@@ -142,7 +156,16 @@ def _assert_settled(s: dict) -> None:
     assert s["last30_displacement_max_m"] <= s["last30_displacement_start_m"] + 1.0  # not growing
     assert s["last30_altitude_range_m"] < 0.5  # the altitude has settled...
     assert s["final_altitude_m"] < 0.0 and s["peak_altitude_m"] < 1.2 * abs(s["final_altitude_m"])
-    assert s["thrust_fraction"] <= 1.0
+    assert s["ship_thrust_fraction"] <= 1.0
+
+
+def _assert_within_dp_limits(s: dict) -> None:
+    """The motion input: the reference within its limits as commanded, the ship following it
+    within the speed and acceleration limits."""
+    assert s["control_updates_limited"] > 0  # the limits were reached
+    for key in ("reference_acceleration_fraction", "reference_speed_fraction"):
+        assert s[key] <= 1.0 + 1e-12
+    assert s["ship_speed_fraction"] <= 1.0 and s["ship_acceleration_fraction"] <= 1.0
 
 
 def test_step_settles_small():
@@ -152,3 +175,132 @@ def test_step_settles_small():
 @pytest.mark.slow
 def test_step_settles_as_shipped():
     _assert_settled(_step_settles(None))
+
+
+def test_motion_step_settles_small():
+    s = _step_settles(10, "motion")
+    _assert_settled(s)
+    _assert_within_dp_limits(s)
+
+
+@pytest.mark.slow
+def test_motion_step_settles_as_shipped():
+    s = _step_settles(None, "motion")
+    _assert_settled(s)
+    _assert_within_dp_limits(s)
+
+
+# -- the motion input: the DP reference's acceleration commanded (control/motion.py) ------------
+
+DP_MASS, DP_DAMPING, DP_OMEGA, DP_ZETA = 2000.0, 200.0, 0.5, 0.8
+MOTION_WEIGHTS = {"ship_displacement": 1.0, "ship_speed": 0.5}
+POSITION_STATES = ["node0.x", "node0.y", "node0.vx", "node0.vy"]
+
+
+def dp_ship():
+    """A ship of mass m on water (c x') in a DP loop, m x'' = -c x' + m (a + omega^2 (r - x)
+    + 2 zeta omega (v - x')) + d, r' = v, v' = a, per horizontal axis (physics/ship.py with
+    M_s = m): states node0.(x, y, vx, vy), ship_ref.(x, y, vx, vy); inputs accel_x, accel_y
+    [m/s^2] and the disturbance forces d_x, d_y [N]; outputs ship_x, ship_y."""
+    w2, c2 = DP_OMEGA**2, 2.0 * DP_ZETA * DP_OMEGA
+    A = np.zeros((8, 8))
+    A[0:2, 2:4] = A[4:6, 6:8] = np.eye(2)
+    A[2:4, 0:2], A[2:4, 4:6] = -w2 * np.eye(2), w2 * np.eye(2)
+    A[2:4, 2:4], A[2:4, 6:8] = -(DP_DAMPING / DP_MASS + c2) * np.eye(2), c2 * np.eye(2)
+    B = np.zeros((8, 4))
+    B[2:4, 0:2] = B[6:8, 0:2] = np.eye(2)
+    B[2:4, 2:4] = np.eye(2) / DP_MASS
+    C = np.zeros((2, 8))
+    C[:, 0:2] = np.eye(2)
+    lm = toy_model(A, B, C, np.zeros((2, 4)), POSITION_STATES + ["ship_ref.x", "ship_ref.y", "ship_ref.vx",
+                                                                "ship_ref.vy"],
+                   ["accel_x", "accel_y", "wind_x_full", "wind_y_full"], ["ship_x", "ship_y"], 2)
+    lm.input_units = ["m/s^2", "m/s^2", "N", "N"]
+    return lm
+
+
+class _DpShip:
+    """What a MotionController needs of a model: the DP reference it sets, the bias thrust."""
+
+    reference = np.zeros(7)
+    thrust = np.zeros(3)
+
+    def __init__(self):
+        self.reference, self.thrust = np.zeros(7), np.zeros(3)
+
+    @staticmethod
+    def state_names():
+        return list(POSITION_STATES)
+
+
+def motion_run(design, d, steps, dt=0.2, limits=None):
+    """The MotionController of ``design`` on :func:`dp_ship` under the constant force d [N]
+    (2,), the plant advanced exactly over each interval (the reference acceleration held):
+    the final plant state [x, y, vx, vy, r_ref, v_ref] and the controller."""
+    from tetherdyn.control.closed_loop import ShipLimits
+    from tetherdyn.control.motion import motion_controller, reference_at
+
+    lm = dp_ship()
+    plant = SampledPlant.from_linear_model(lm, dt)
+    limits = limits or ShipLimits(max_thrust=1e12, max_speed=1e3, max_acceleration=1e3)
+    model = _DpShip()
+    ctl = motion_controller(design, model, limits, dt, np.arange(4), np.zeros(8), np.zeros(3), False)
+    z = np.zeros(8)
+    for k in range(steps):
+        ctl.thrust(k * dt, z[:4])
+        a = model.reference[5:7]
+        z = plant.Phi @ z + plant.Gamma_u @ a + plant.Gamma_w[:, :2] @ d
+        # the plant's reference is the one the controller set, advanced over the interval
+        np.testing.assert_allclose(z[4:], reference_at(model.reference, (k + 1) * dt), rtol=1e-9, atol=1e-9)
+    return z, ctl
+
+
+def test_motion_integral_action_rejects_a_constant_force_exactly():
+    """Proportional: the closed-form offset X = (K_x + K_r)^-1 K_r D / (m omega^2) (steady: a = 0,
+    v_ref = 0, omega^2 (r - x) m = -D); with the integrators X = 0 and the reference upwind by
+    the DP loop's static error, r = -D / (m omega^2), whatever the gains."""
+    lm = dp_ship()
+    d = np.array([300.0, -120.0])
+    static = d / (DP_MASS * DP_OMEGA**2)  # m, the DP loop's own offset under d
+    p_only = design_lqr(lm, MOTION_WEIGHTS, max_thrust=0.05)
+    z_p, _ = motion_run(p_only, d, 3000)
+    Kx, Kr = p_only.K[:, 0:2], p_only.K[:, 4:6]
+    np.testing.assert_allclose(z_p[:2], np.linalg.solve(Kx + Kr, Kr @ static), rtol=1e-9)
+    assert np.all(np.abs(z_p[:2]) > 0.1 * np.abs(static))  # a real offset to remove
+    design = design_integral_lqr(lm, MOTION_WEIGHTS, IntegralAction(outputs=["ship_x", "ship_y"],
+                                                                    allowance=5.0), max_thrust=0.05)
+    z, ctl = motion_run(design, d, 3000)
+    assert ctl.integrators is not None and not np.array(ctl.log["limited"]).any()
+    assert np.max(np.abs(z[:2])) < 1e-10 * np.max(np.abs(z_p[:2]))  # back at the station
+    np.testing.assert_allclose(z[4:6], -static, rtol=1e-10)  # the reference holds the ship there
+    assert np.max(np.abs(np.concatenate([z[2:4], z[6:8], ctl.log["applied"][-1]]))) < 1e-12
+
+
+def test_motion_anti_windup_under_the_reference_limits():
+    """Acceleration and speed limits that bind for most of the transient: without anti-windup
+    the integrators keep the loop on its limits (a limit cycle, no rest); back-calculation
+    (tracking time below the loop's time scale) and conditional integration settle exactly,
+    with every command inside the limits."""
+    from tetherdyn.control.closed_loop import ShipLimits
+
+    lm = dp_ship()
+    d = np.array([300.0, -120.0])
+    limits = ShipLimits(max_thrust=1e12, max_speed=0.01, max_acceleration=0.0005)
+    runs = {}
+    for rule, tracking in (("none", 30.0), ("back-calculation", 3.0), ("conditional", 30.0)):
+        design = design_integral_lqr(lm, MOTION_WEIGHTS, IntegralAction(
+            outputs=["ship_x", "ship_y"], allowance=5.0, anti_windup=rule, tracking_time=tracking),
+            max_thrust=0.05)
+        z, ctl = motion_run(design, d, 6000, limits=limits)
+        limited = np.array(ctl.log["limited"]).any(axis=1)
+        refs = np.array(ctl.log["reference"])
+        assert np.abs(refs[:, 5:7]).max() <= limits.max_acceleration * (1 + 1e-12)
+        assert np.abs(refs[:, 3:5] + 0.2 * refs[:, 5:7]).max() <= limits.max_speed * (1 + 1e-12)
+        runs[rule] = (z, limited)
+    z, limited = runs["none"]
+    assert limited[-100:].all() and np.max(np.abs(z[:2])) > 1e-3  # wound up: still on its limits
+    for rule in ("back-calculation", "conditional"):
+        z, limited = runs[rule]
+        assert limited.sum() > 100 and not limited[-1000:].any()  # the limits bound, then let go
+        assert np.max(np.abs(z[:2])) < 1e-12
+        np.testing.assert_allclose(z[4:6], -d / (DP_MASS * DP_OMEGA**2), rtol=1e-10)

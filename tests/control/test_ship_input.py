@@ -129,8 +129,8 @@ class Hold:
 
 @pytest.mark.parametrize("ship", [{}, {"input": "motion"}], ids=["thrust", "motion"])
 def test_zero_gain_reproduces_the_open_loop(ship):
-    """K = 0 through the controller: bit for bit the run without one (thrust: the steady
-    thrust held; motion: the DP loop holding the ship at its station)."""
+    """K = 0 (and no integrators) through the controller: bit for bit the run without one
+    (thrust: the steady thrust held; motion: the DP loop holding the ship at its station)."""
     sc = ship_case(duration=20.0, **ship)
     lm, design = design_for_scenario(sc)
     model = build_model(sc)
@@ -139,6 +139,7 @@ def test_zero_gain_reproduces_the_open_loop(ship):
     ctl = controller_from_design(design, model, ShipLimits.from_scenario(sc), 1.0, x0=x0, u0=u0,
                                  open_loop=True)
     assert not ctl.K.any()
+    assert design.integral is not None and ctl.integrators is None  # integral action off too
     assert isinstance(ctl, MotionController) == (ship.get("input") == "motion")
     closed = simulate(sc, model=model, y0=st.state, controller=ctl).dataset
     free = simulate(sc, y0=st.state, controller=Hold(st.thrust)).dataset

@@ -116,12 +116,13 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     ``x0``/``u0`` replace the design's set point (e.g. the steady state of an off-nominal
     plant: the nominal gain about the plant's own equilibrium); ``open_loop`` zeroes the
     gain (the steady thrust held, no integrators). A design with integral action gets its
-    integrators, the set point moved to the commanded station. With ``lqg`` (an LqgDesign
+    integrators, the set point moved to the commanded station (either input:
+    :func:`tetherdyn.control.integral.controller_integrators`). With ``lqg`` (an LqgDesign
     of :mod:`tetherdyn.control.lqg`) a Kalman filter on noisy, sampled, delayed sensors
     replaces the true state; ``mpc`` (an MpcLaw of :mod:`tetherdyn.control.mpc`) replaces
     the linear law.
     """
-    from tetherdyn.control.integral import Integrators, translated_state  # noqa: PLC0415
+    from tetherdyn.control.integral import controller_integrators  # noqa: PLC0415
     from tetherdyn.control.lqg import DelayedKalman  # noqa: PLC0415
     from tetherdyn.control.motion import REFERENCE_STATES, is_motion, motion_controller  # noqa: PLC0415
 
@@ -140,13 +141,8 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     state0[index] = design.x0 if x0 is None else x0
     axes = [AXES.index(name.rsplit("_", 1)[-1]) for name in design.control_names]
     thrust0 = design.thrust_vector(design.u0 if u0 is None else u0)
-    integrators = None
-    gains = getattr(design, "integral", None)
-    if gains is not None and not open_loop:
-        Ci = np.zeros((gains.Ci.shape[0], len(index)))
-        Ci[:, index] = gains.Ci
-        integrators = Integrators(gains, Ci, interval)
-        state0 = translated_state(state0, model.state_names(), gains.station)
+    integrators, state0 = controller_integrators(None if open_loop else design.integral, index,
+                                                 model.state_names(), state0, interval)
     estimator = DelayedKalman(lqg, model, state0, index) if lqg is not None and not open_loop else None
     return LqrController(K=K, x0=state0, u0=thrust0, axes=axes, model=model, limits=limits,
                          interval=interval, limit_motion=not open_loop, integrators=integrators,

@@ -24,8 +24,16 @@ with the same altitude, and in a steady wind the steady altitude does not depend
 the ship holds station. Only a ship that keeps moving changes the relative wind, which is
 the run-away the integrators are there to stop.
 
+The same design serves both ship inputs (``base.ship.input``). For the motion input the
+state has the DP reference (r_ref, v_ref) appended and the input is its acceleration a
+(:mod:`tetherdyn.control.motion`); at a closed-loop equilibrium a = 0 and v_ref = 0, and
+the integrators place the reference where the DP loop (proportional-derivative, no
+integral of its own) holds the ship exactly at its station: upwind of it by the loop's
+static error dF / (M_s omega^2) under a pull change dF (:mod:`tetherdyn.physics.ship`).
+
 Anti-windup (Astrom & Hagglund 2006, Advanced PID Control, sec. 3.5), when the ship's
-limits cut the command (:func:`tetherdyn.control.closed_loop.limited_thrust`):
+limits cut the command (the thrust: :func:`tetherdyn.control.closed_loop.limited_thrust`;
+the reference's acceleration and speed: :class:`tetherdyn.control.motion.MotionController`):
 back-calculation, xi += (dt / T_t) K_i^+ (du_command - du_applied), drives the
 integrators back until the command fits the limits, with tracking time T_t; conditional
 integration freezes them while a limit cuts the command.
@@ -56,9 +64,9 @@ RANK_TOL = 1e-10  # smallest singular value, relative to the largest, of the sca
 class IntegralGains:
     """The integrator part of an augmented LQR design.
 
-    ``Ki`` [N per unit s] (n_control, n_integrators), ``Ci`` (n_integrators, n_state) the
-    integrated outputs on the design's state, ``station`` [m] the commanded (x, y) offset of
-    the ship from its steady position.
+    ``Ki`` [input unit (N or m/s^2) per unit s] (n_control, n_integrators), ``Ci``
+    (n_integrators, n_state) the integrated outputs on the design's state, ``station`` [m]
+    the commanded (x, y) offset of the ship from its steady position.
     """
 
     Ki: np.ndarray
@@ -91,7 +99,7 @@ def rank_problem(A: np.ndarray, B: np.ndarray, Ci: np.ndarray, outputs: list[str
     """
     n_i, n_c = Ci.shape[0], B.shape[1]
     if n_i > n_c:
-        return (f"{n_i} integrators ({', '.join(outputs)}) but {n_c} thrust inputs: at most "
+        return (f"{n_i} integrators ({', '.join(outputs)}) but {n_c} control inputs: at most "
                 f"{n_c} outputs can be held at their set points")
     M = np.block([[A, B], [Ci, np.zeros((n_i, n_c))]])
     M = M / np.maximum(np.linalg.norm(M, axis=0), 1e-300)
@@ -102,7 +110,7 @@ def rank_problem(A: np.ndarray, B: np.ndarray, Ci: np.ndarray, outputs: list[str
     hint = ("; the steady altitude in a steady wind does not depend on the ship's station "
             "(only a ship that keeps moving changes it)") if "balloon_altitude" in outputs else ""
     return (f"[[A, B], [C_i, 0]] is rank deficient (smallest relative singular value "
-            f"{s[-1] / s[0]:.2g}): no steady thrust holds {', '.join(outputs)} at their set points{hint}")
+            f"{s[-1] / s[0]:.2g}): no steady input holds {', '.join(outputs)} at their set points{hint}")
 
 
 def augmented_problem(p: LqrProblem, Ci: np.ndarray, allowance: float) -> tuple[LqrProblem, np.ndarray]:
@@ -171,9 +179,9 @@ def augmented_sampled(Phi: np.ndarray, Gamma: np.ndarray, Ci: np.ndarray, dt: fl
 class Integrators:
     """The integrator states of a running controller and their anti-windup.
 
-    ``Ci`` acts on the model's state deviation (model order); :meth:`feedback` is the
-    thrust part -K_i xi [N], :meth:`update` advances xi over one interval ``dt`` [s].
-    """
+    ``Ci`` acts on the controller's state deviation (the model's order, then the DP
+    reference's); :meth:`feedback` is the command's part -K_i xi [N for the thrust input,
+    m/s^2 for the motion input], :meth:`update` advances xi over one interval ``dt`` [s]."""
 
     gains: IntegralGains
     Ci: np.ndarray  # (n_integrators, n_model_state)
@@ -189,7 +197,8 @@ class Integrators:
 
     def update(self, dx: np.ndarray, commanded: np.ndarray, applied: np.ndarray) -> None:
         """xi += dt C_i dx, with the anti-windup of the design (module docstring);
-        ``commanded``/``applied`` are the thrust deviations [N] before and after the limits."""
+        ``commanded``/``applied`` are the command's deviations (thrust [N] or reference
+        acceleration [m/s^2]) before and after the limits."""
         cut = commanded - applied
         if self.gains.anti_windup == "conditional" and np.any(cut != 0.0):
             return
@@ -198,9 +207,26 @@ class Integrators:
             self.xi += (self.dt / self.gains.tracking_time) * (self._back @ cut)
 
 
+def controller_integrators(gains: IntegralGains | None, index: np.ndarray, state_names: list[str],
+                           x0: np.ndarray, interval: float) -> tuple[Integrators | None, np.ndarray]:
+    """(Integrators, set point) of a running controller, for either ship input.
+
+    The controller's state is named ``state_names`` (the nonlinear model's, then the DP
+    reference's for the motion input); ``index`` maps the design's state i onto it, ``x0``
+    [controller state] is the steady set point. Returns the integrators with C_i in the
+    controller's order and x0 moved to the commanded station (:func:`translated_state`),
+    or (None, x0) without ``gains``."""
+    if gains is None:
+        return None, x0
+    Ci = np.zeros((gains.Ci.shape[0], len(state_names)))
+    Ci[:, index] = gains.Ci
+    return Integrators(gains, Ci, interval), translated_state(x0, state_names, gains.station)
+
+
 def translated_state(x0: np.ndarray, state_names: list[str], station) -> np.ndarray:
     """x0 with every node moved horizontally by ``station`` = (dx, dy) [m]: positions
-    ``nodeK.x`` / ``nodeK.y`` shifted, velocities unchanged."""
+    ``nodeK.x`` / ``nodeK.y`` (and the DP reference's ``ship_ref.x`` / ``ship_ref.y``)
+    shifted, velocities unchanged."""
     out = np.array(x0, float)
     for i, name in enumerate(state_names):
         axis = name.rsplit(".", 1)[-1]

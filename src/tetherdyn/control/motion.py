@@ -9,6 +9,11 @@ commands a = -K [y - x0; ref - ref0], limits it (per body axis |a| <= max_accele
 and hands (t_k, r_ref, v_ref, a) to the model's DP loop (``model.reference``,
 :mod:`tetherdyn.physics.ship`), which turns it into thrust within the thruster limits.
 The bias thrust (the steady thrust, the DP's feed-forward of the mean pull) is held.
+
+With integral action (:mod:`tetherdyn.control.integral`, the same integrators as the thrust
+input's) the command is a = -K dx - K_i xi, the set point is moved to the commanded station
+and the anti-windup sees the cut a_command - a_applied of the reference's acceleration and
+speed limits.
 """
 from __future__ import annotations
 
@@ -16,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tetherdyn.control.integral import controller_integrators
 from tetherdyn.control.limits import ShipLimits, acceleration_bounds, practicality
 
 REFERENCE_STATES = ("ship_ref.x", "ship_ref.y", "ship_ref.vx", "ship_ref.vy")
@@ -39,8 +45,10 @@ class MotionController:
     """a = -K [y - x0; ref - ref0] through the DP loop, for ``simulate(..., controller=...)``.
 
     ``K`` (2, n_state + 4) on the model's state order then :data:`REFERENCE_STATES`;
-    ``bias`` [N] (3,) the steady thrust. With K = 0 the reference stays at the station
-    and the DP loop holds the ship there (this input's open loop). ``log`` records each
+    ``bias`` [N] (3,) the steady thrust; ``integrators`` (an
+    :class:`~tetherdyn.control.integral.Integrators` on the same state) or None. With K = 0
+    and no integrators the reference stays at the station and the DP loop holds the ship
+    there (this input's open loop). ``log`` records each
     update: time, commanded and applied reference acceleration, which axes were limited.
     """
 
@@ -50,6 +58,7 @@ class MotionController:
     model: object
     limits: ShipLimits
     interval: float  # s
+    integrators: object | None = None
     log: dict = field(default_factory=lambda: {"time": [], "command": [], "applied": [],
                                                "limited": [], "reference": []})
 
@@ -57,11 +66,14 @@ class MotionController:
         """Set the DP reference for the coming interval; returns the bias thrust [N]."""
         ref = self.model.reference
         state = reference_at(ref, t)
-        command = -self.K @ (np.concatenate([y, state]) - self.x0)
+        dx = np.concatenate([y, state]) - self.x0
+        command = -self.K @ dx + (self.integrators.feedback() if self.integrators is not None else 0.0)
         lim = self.limits
         lo, hi = acceleration_bounds(lim.to_body(state[2:]), lim, self.interval)
         body = lim.to_body(command)
         applied = lim.to_world(np.clip(body, lo, hi))
+        if self.integrators is not None:
+            self.integrators.update(dx, command, applied)
         ref[:] = np.concatenate([[t], state, applied])
         self.log["time"].append(t)
         self.log["command"].append(command)
@@ -101,17 +113,21 @@ def motion_controller(design, model, limits: ShipLimits, interval: float, index:
                       x0: np.ndarray, bias: np.ndarray, open_loop: bool) -> MotionController:
     """:class:`MotionController` of ``design`` on ``model``; ``index`` maps the design's
     first states onto the model's, ``x0`` is in the design's order (model states then the
-    reference), ``bias`` the steady thrust [N] (3,)."""
+    reference), ``bias`` the steady thrust [N] (3,). The reference starts at ``x0``'s; with
+    integral action the set point is the commanded station
+    (:func:`tetherdyn.control.integral.controller_integrators`)."""
     n = len(index)
-    K = np.zeros((design.K.shape[0], n + len(REFERENCE_STATES)))
-    state0 = np.empty(n + len(REFERENCE_STATES))
-    state0[index] = x0[:n]
-    state0[n:] = x0[n:]
+    full = np.concatenate([index, n + np.arange(len(REFERENCE_STATES))])  # design -> controller
+    K = np.zeros((design.K.shape[0], full.size))
+    state0 = np.empty(full.size)
+    state0[full] = x0
     if not open_loop:
-        K[:, index] = design.K[:, :n]
-        K[:, n:] = design.K[:, n:]
+        K[:, full] = design.K
+    integrators, set_point = controller_integrators(
+        None if open_loop else design.integral, full, model.state_names() + list(REFERENCE_STATES),
+        state0, interval)
     model.thrust[:] = bias
     model.reference[:] = 0.0
     model.reference[1:5] = x0[n:]
-    return MotionController(K=K, x0=state0, bias=np.asarray(bias, float).copy(), model=model,
-                            limits=limits, interval=interval)
+    return MotionController(K=K, x0=set_point, bias=np.asarray(bias, float).copy(), model=model,
+                            limits=limits, interval=interval, integrators=integrators)
