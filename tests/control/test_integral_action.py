@@ -141,7 +141,14 @@ def _step_settles(elements: int | None, ship_input: str = "thrust") -> dict:
            **{k: result.summary[k] for k in ("ship_thrust_fraction", "ship_speed_fraction",
                                              "ship_acceleration_fraction", "control_updates_limited")}}
     if ship_input == "motion":  # the reference at the end of each interval, as commanded
+        from tetherdyn.control.motion import reference_at
+
         refs = np.array(ctl.log["reference"])
+        ship = model.ship_props
+        assert ship.mass_surge == 0.0  # isotropic: M_s = ship.mass on both axes
+        pull = ds["base_force"].values[:, :2]
+        out["dp_offset_m"] = reference_at(refs[-1], t[-1])[:2] - ds["position"].values[-1, 0, :2]
+        out["dp_static_error_m"] = -(pull[-1] - pull[0]) / (ship.mass * ship.omega**2)
         out["reference_acceleration_fraction"] = np.abs(refs[:, 5:7]).max() / sc.base.ship.max_acceleration
         out["reference_speed_fraction"] = (np.abs(refs[:, 3:5] + sc.control.interval * refs[:, 5:7]).max()
                                            / sc.base.ship.max_speed)
@@ -166,6 +173,11 @@ def _assert_within_dp_limits(s: dict) -> None:
     for key in ("reference_acceleration_fraction", "reference_speed_fraction"):
         assert s[key] <= 1.0 + 1e-12
     assert s["ship_speed_fraction"] <= 1.0 and s["ship_acceleration_fraction"] <= 1.0
+    # at rest the DP loop (no integral of its own) balances the pull's change dF with its
+    # stiffness: the integrators hold the reference off the ship by -dF / (M_s omega^2)
+    # (to the ship's residual motion, ~1e-4 m/s, through the loop's damping 2 zeta omega M_s)
+    assert abs(s["dp_static_error_m"][0]) > 0.5
+    np.testing.assert_allclose(s["dp_offset_m"], s["dp_static_error_m"], rtol=1e-3, atol=1e-6)
 
 
 def test_step_settles_small():

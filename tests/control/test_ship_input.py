@@ -232,5 +232,9 @@ def test_a_motion_gain_file_fits_only_a_motion_ship(tmp_path):
     loaded, toml = load_design(path)
     check_fits(loaded, toml, sc, build_model(sc), path)
     assert loaded.control_names == ["accel_x", "accel_y"]
+    # the integrators come back with the gain and drive the DP reference
+    np.testing.assert_array_equal(loaded.integral.Ki, design.integral.Ki)
+    ctl = controller_from_design(loaded, build_model(sc), ShipLimits.from_scenario(sc), 1.0)
+    assert isinstance(ctl, MotionController) and ctl.integrators is not None
     with pytest.raises(ScenarioError, match="does not fit"):
         check_fits(loaded, toml, ship_case(), build_model(ship_case()), path)
