@@ -286,6 +286,12 @@ def test_motion_integral_action_rejects_a_constant_force_exactly():
     assert np.max(np.abs(z[:2])) < 1e-10 * np.max(np.abs(z_p[:2]))  # back at the station
     np.testing.assert_allclose(z[4:6], -static, rtol=1e-10)  # the reference holds the ship there
     assert np.max(np.abs(np.concatenate([z[2:4], z[6:8], ctl.log["applied"][-1]]))) < 1e-12
+    station = np.array([3.0, -2.0])  # a commanded station: the ship goes there, the reference too
+    moved = design_integral_lqr(lm, MOTION_WEIGHTS, IntegralAction(
+        outputs=["ship_x", "ship_y"], allowance=5.0, station=list(station)), max_thrust=0.05)
+    z, _ = motion_run(moved, d, 3000)
+    np.testing.assert_allclose(z[:2], station, rtol=0.0, atol=1e-10)
+    np.testing.assert_allclose(z[4:6], station - static, rtol=1e-10)
 
 
 def test_motion_anti_windup_under_the_reference_limits():
