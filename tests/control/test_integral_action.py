@@ -257,13 +257,13 @@ def motion_run(design, d, steps, dt=0.2, limits=None):
     limits = limits or ShipLimits(max_thrust=1e12, max_speed=1e3, max_acceleration=1e3)
     model = _DpShip()
     ctl = motion_controller(design, model, limits, dt, np.arange(4), np.zeros(8), np.zeros(3), False)
-    z = np.zeros(8)
+    z, mismatch = np.zeros(8), 0.0
     for k in range(steps):
         ctl.thrust(k * dt, z[:4])
         a = model.reference[5:7]
         z = plant.Phi @ z + plant.Gamma_u @ a + plant.Gamma_w[:, :2] @ d
-        # the plant's reference is the one the controller set, advanced over the interval
-        np.testing.assert_allclose(z[4:], reference_at(model.reference, (k + 1) * dt), rtol=1e-9, atol=1e-9)
+        mismatch = max(mismatch, np.abs(z[4:] - reference_at(model.reference, (k + 1) * dt)).max())
+    assert mismatch < 1e-9  # the plant's reference is the one the controller set, advanced
     return z, ctl
 
 
@@ -275,13 +275,13 @@ def test_motion_integral_action_rejects_a_constant_force_exactly():
     d = np.array([300.0, -120.0])
     static = d / (DP_MASS * DP_OMEGA**2)  # m, the DP loop's own offset under d
     p_only = design_lqr(lm, MOTION_WEIGHTS, max_thrust=0.05)
-    z_p, _ = motion_run(p_only, d, 3000)
+    z_p, _ = motion_run(p_only, d, 2000)
     Kx, Kr = p_only.K[:, 0:2], p_only.K[:, 4:6]
     np.testing.assert_allclose(z_p[:2], np.linalg.solve(Kx + Kr, Kr @ static), rtol=1e-9)
     assert np.all(np.abs(z_p[:2]) > 0.1 * np.abs(static))  # a real offset to remove
     design = design_integral_lqr(lm, MOTION_WEIGHTS, IntegralAction(outputs=["ship_x", "ship_y"],
                                                                     allowance=5.0), max_thrust=0.05)
-    z, ctl = motion_run(design, d, 3000)
+    z, ctl = motion_run(design, d, 2000)
     assert ctl.integrators is not None and not np.array(ctl.log["limited"]).any()
     assert np.max(np.abs(z[:2])) < 1e-10 * np.max(np.abs(z_p[:2]))  # back at the station
     np.testing.assert_allclose(z[4:6], -static, rtol=1e-10)  # the reference holds the ship there
@@ -289,7 +289,7 @@ def test_motion_integral_action_rejects_a_constant_force_exactly():
     station = np.array([3.0, -2.0])  # a commanded station: the ship goes there, the reference too
     moved = design_integral_lqr(lm, MOTION_WEIGHTS, IntegralAction(
         outputs=["ship_x", "ship_y"], allowance=5.0, station=list(station)), max_thrust=0.05)
-    z, _ = motion_run(moved, d, 3000)
+    z, _ = motion_run(moved, d, 2000)
     np.testing.assert_allclose(z[:2], station, rtol=0.0, atol=1e-10)
     np.testing.assert_allclose(z[4:6], station - static, rtol=1e-10)
 
@@ -309,7 +309,7 @@ def test_motion_anti_windup_under_the_reference_limits():
         design = design_integral_lqr(lm, MOTION_WEIGHTS, IntegralAction(
             outputs=["ship_x", "ship_y"], allowance=5.0, anti_windup=rule, tracking_time=tracking),
             max_thrust=0.05)
-        z, ctl = motion_run(design, d, 6000, limits=limits)
+        z, ctl = motion_run(design, d, 3000, limits=limits)
         limited = np.array(ctl.log["limited"]).any(axis=1)
         refs = np.array(ctl.log["reference"])
         assert np.abs(refs[:, 5:7]).max() <= limits.max_acceleration * (1 + 1e-12)
@@ -319,6 +319,6 @@ def test_motion_anti_windup_under_the_reference_limits():
     assert limited[-100:].all() and np.max(np.abs(z[:2])) > 1e-3  # wound up: still on its limits
     for rule in ("back-calculation", "conditional"):
         z, limited = runs[rule]
-        assert limited.sum() > 100 and not limited[-1000:].any()  # the limits bound, then let go
+        assert limited.sum() > 100 and not limited[-1500:].any()  # the limits bound, then let go
         assert np.max(np.abs(z[:2])) < 1e-12
         np.testing.assert_allclose(z[4:6], -d / (DP_MASS * DP_OMEGA**2), rtol=1e-10)

@@ -184,7 +184,7 @@ class Integrators:
     m/s^2 for the motion input], :meth:`update` advances xi over one interval ``dt`` [s]."""
 
     gains: IntegralGains
-    Ci: np.ndarray  # (n_integrators, n_model_state)
+    Ci: np.ndarray  # (n_integrators, n_controller_state)
     dt: float
     xi: np.ndarray = field(init=False)
 
