@@ -1,11 +1,16 @@
-"""Sweep machinery: 2 local Dask workers against 1 on the same sweep, and the per-run overhead
-of the sweep (Dask, result store, reuse of the steady start) against a bare simulate() loop.
+"""Sweep machinery: a Monte Carlo sweep of turbulent ``vhatb`` runs on 1 and 2 local Dask
+workers, the 1,000-run projection from it, and the per-run overhead of the sweep (Dask, result
+store, reuse of the steady start) against a bare simulate() loop.
 
 Prints two tables (numbers only; nothing here asserts on time):
 
-1. scaling: a sweep of ``vhatb-ship`` 1-cos gusts (N elements, open loop) on a local cluster
-   of 1 and of 2 worker processes; wall time with the cluster's start, and the throughput
-   once every worker has loaded its kernels and solved its start (the first run of each);
+1. scaling (issue 14's targets): seeds of ``vhatb`` at N = 50, 1200 s, its gust replaced by the
+   default ``[environment.turbulence]`` (0.5 Hz cut-off), open loop, at ``atol_position`` =
+   :data:`SWEEP_ATOL` (its accuracy: ``bench_turbulence.py``), on a local cluster of 1 and
+   of 2 worker processes; wall time with the cluster's start, and of the runs once every worker
+   has loaded its kernels and solved its start (a first run of each, not counted); the
+   2-worker / 1-worker speed-up (target >= 1.8) and the time of 1,000 such runs projected from
+   the 2-worker batch (target <= 5 min);
 2. overhead per run on tiny runs (``hanging-chain``, N = 6, 3 s): a bare ``simulate()`` loop,
    the sweep's run function in-process (:func:`tetherdyn.sweep.execute.run_task`: reused start,
    reduction to metrics and histories), and the same runs through a 1-worker Dask cluster with
@@ -20,15 +25,18 @@ import tempfile
 import time
 from pathlib import Path
 
+SWEEP_ATOL = 1e-5  # atol_position of the turbulent sweep: bench_turbulence.py shows its accuracy
 
-def gust_tasks(n: int, elements: int, duration: float):
+
+def turbulent_tasks(seeds, duration: float = 1200.0):
+    """Tasks of ``vhatb`` (N = 50, gust replaced by the default turbulence, atol_position
+    :data:`SWEEP_ATOL`) over ``seeds``."""
     from tetherdyn.sweep import spec
 
-    points = [{"environment.gusts": [{"shape": "one-minus-cosine", "axis": "x", "amplitude": 5.0,
-                                      "start": 60.0, "duration": 15.0 + 5.0 * i}],
-               "control.enabled": False} for i in range(n)]
-    return spec.resolve(spec.SweepSpec("vhatb-ship", points, {"tether.elements": elements,
-                                                              "simulation.duration": duration}))
+    points = [{"environment.turbulence.seed": int(s)} for s in seeds]
+    return spec.resolve(spec.SweepSpec("vhatb", points, {
+        "tether.elements": 50, "simulation.duration": duration, "environment.gusts": [],
+        "simulation.atol_position": SWEEP_ATOL}))
 
 
 def chain_tasks(n: int):
@@ -68,10 +76,11 @@ def _warm(task):
 
 
 def scaling(quick: bool) -> None:
-    n, elements, duration = (8, 10, 300.0) if quick else (24, 20, 600.0)
-    tasks = gust_tasks(n, elements, duration)
-    warm = gust_tasks(2, elements, duration + 1.0)  # same family (start reused), other runs
-    print(f"\n1. scaling: {n} runs of vhatb-ship, N = {elements}, {duration:g} s, open loop")
+    n = 6 if quick else 16
+    tasks = turbulent_tasks(range(n))
+    warm = turbulent_tasks(range(1000, 1002))  # same family (start reused), other seeds
+    print(f"\n1. scaling: {n} turbulent runs of vhatb (seeds), N = 50, 1200 s, open loop, "
+          f"atol_position = {SWEEP_ATOL:g}")
     print(f"{'workers':>7} {'cluster start [s]':>18} {'runs [s]':>9} {'per run [s]':>12} {'total [s]':>10}")
     rows = {}
     for workers in (1, 2):
@@ -79,7 +88,10 @@ def scaling(quick: bool) -> None:
         print(f"{workers:>7} {r['start_s']:>18.2f} {r['runs_s']:>9.2f} {r['per_run_s']:>12.3f} "
               f"{r['total_s']:>10.2f}")
     print(f"speed-up of the runs, 2 workers / 1: {rows[1]['runs_s'] / rows[2]['runs_s']:.2f}x "
-          f"(with the cluster start: {rows[1]['total_s'] / rows[2]['total_s']:.2f}x)")
+          f"(with the cluster start: {rows[1]['total_s'] / rows[2]['total_s']:.2f}x; target >= 1.8x)")
+    print(f"1000 runs on 2 workers, projected from this batch: "
+          f"{1000 * rows[2]['per_run_s'] / 60:.1f} min (+ {rows[2]['start_s']:.0f} s cluster start; "
+          f"target <= 5 min)")
 
 
 def overhead(quick: bool) -> None:

@@ -7,10 +7,13 @@ default (design-level) ``[environment.turbulence]``:
    (target <= 10 %);
 2. the time of one turbulent run from the steady state (median over seeds, numba cache warm;
    the steady state, the same for every seed, is solved once and timed apart), at the scenario's
-   tolerances (``tolerance_basis = "force"``) and at ``"length"``, with the peak stress
-   increase of each (what the looser basis costs in accuracy), and the projection to 1000 runs
+   tolerances (``tolerance_basis = "force"``), at the sweeps' ``atol_position`` (:data:`SWEEP_ATOL`)
+   and at ``"length"``, with the peak stress increase of each, and the projection to 1000 runs
    on 2 cores (target <= 5 min, i.e. <= 0.6 s per run per core);
-3. for comparison, the same run without turbulence.
+3. for comparison, the same run without turbulence;
+4. accuracy: the altitude deviation and peak stress increase of each seed at each setting
+   against a converged run of that seed (rtol = atol_position = 1e-9, "force" basis), in %
+   (the project's bound for what a user reads: 0.1 %).
 
 Times are CPU seconds of this process (``time.process_time``; the integrator's wall time is
 printed beside them): on a shared machine the wall time also counts the other processes.
@@ -32,9 +35,18 @@ TARGET_FRACTION = 0.10
 TARGET_RUN_S = 0.6  # 1000 runs in 5 min on 2 cores
 
 
-def scenario(seed: int | None, basis: str = "force"):
+REFERENCE = {"simulation.rtol": 1e-9, "simulation.atol_position": 1e-9}  # the converged run
+SWEEP_ATOL = 1e-5  # atol_position of turbulent Monte Carlo sweeps (bench_sweep.py)
+# the tolerances compared: the scenario's defaults ("force" basis, rtol = atol_position = 1e-6),
+# the sweeps' looser atol_position, and the coordinate-only "length" basis
+SETTINGS = {"force (default)": {},
+            f"force, atol {SWEEP_ATOL:g}": {"simulation.atol_position": SWEEP_ATOL},
+            "length": {"simulation.tolerance_basis": "length"}}
+
+
+def scenario(seed: int | None, settings: dict | None = None):
     over = {"simulation.duration": DURATION, "tether.elements": ELEMENTS,
-            "environment.gusts": [], "simulation.tolerance_basis": basis}
+            "environment.gusts": [], **(settings or {})}
     if seed is not None:
         over["environment.turbulence.seed"] = seed
     return load_scenario("vhatb", over)
@@ -68,24 +80,26 @@ def steady_start() -> tuple[object, float]:
     return y0, time.process_time() - started
 
 
-def run_times(seeds, basis: str, y0) -> tuple[list[float], list[float], list[float], list[int]]:
+def run_times(seeds, settings: dict, y0) -> dict[str, list]:
     """CPU times [s] of the runs from the shared steady state ``y0`` (generation and
-    integration), the integrator's wall times [s], peak stress increases [Pa] and steps, per
-    seed."""
+    integration), the integrator's wall times [s], steps, peak stress increases [Pa] and peak
+    altitude deviations [m], per seed."""
+    from tetherdyn.analysis.metrics import critical_parameters
     from tetherdyn.model.build import build_model
 
-    cpu, walls, peaks, steps = [], [], [], []
+    out = {"cpu": [], "wall": [], "steps": [], "stress": [], "altitude": []}
     for seed in seeds:
-        sc = scenario(seed, basis)
+        sc = scenario(seed, settings)
         model = build_model(sc)
         started = time.process_time()
         res = simulate(sc, model=model, y0=y0)
-        cpu.append(time.process_time() - started)
-        walls.append(res.summary["wall_time_s"])
-        s = res.dataset["max_longitudinal_stress"].values
-        peaks.append(float(s.max() - s[0]))
-        steps.append(res.summary["steps"])
-    return cpu, walls, peaks, steps
+        out["cpu"].append(time.process_time() - started)
+        out["wall"].append(res.summary["wall_time_s"])
+        out["steps"].append(res.summary["steps"])
+        crit = critical_parameters(res.dataset)
+        out["stress"].append(crit["stress_increase_Pa"])
+        out["altitude"].append(crit["altitude_deviation_m"])
+    return out
 
 
 def main() -> None:
@@ -100,11 +114,7 @@ def main() -> None:
     print(f"turbulence generation: {1e3 * gen:.1f} ms CPU for {size} grid values")
     y0, steady_cpu = steady_start()
     print(f"steady state (shared by every seed): {steady_cpu:.3f} s CPU")
-    rows = {}
-    for basis in ("force", "length"):
-        cpu, walls, peaks, steps = run_times(seeds, basis, y0)
-        rows[basis] = (statistics.median(cpu), statistics.median(walls), peaks,
-                       statistics.median(steps))
+    rows = {label: run_times(seeds, settings, y0) for label, settings in SETTINGS.items()}
     from tetherdyn.model.build import build_model
 
     sc = scenario(None)
@@ -112,14 +122,27 @@ def main() -> None:
     started = time.process_time()
     simulate(sc, model=model, y0=y0)
     plain = time.process_time() - started
-    print(f"{'tolerance basis':16s} {'run CPU [s]':>11s} {'wall [s]':>9s} {'steps':>7s} "
+    print(f"{'tolerances':22s} {'run CPU [s]':>11s} {'wall [s]':>9s} {'steps':>7s} "
           f"{'gen/run':>8s} {'1000 runs, 2 cores [min]':>25s} peak stress increase by seed [MPa]")
-    for basis, (cpu, wall, peaks, steps) in rows.items():
-        print(f"{basis:16s} {cpu:11.3f} {wall:9.3f} {steps:7.0f} {100 * gen / cpu:7.1f}% "
-              f"{1000 * cpu / 2 / 60:25.1f} {' '.join(f'{1e-6 * p:.2f}' for p in peaks)}")
+    for label, r in rows.items():
+        cpu = statistics.median(r["cpu"])
+        print(f"{label:22s} {cpu:11.3f} {statistics.median(r['wall']):9.3f} "
+              f"{statistics.median(r['steps']):7.0f} {100 * gen / cpu:7.1f}% "
+              f"{1000 * cpu / 2 / 60:25.1f} {' '.join(f'{1e-6 * p:.2f}' for p in r['stress'])}")
     print(f"without turbulence: {plain:.3f} s CPU (integration from the same steady state)")
     print(f"targets: generation <= {100 * TARGET_FRACTION:.0f} % of a run, run <= {TARGET_RUN_S} s "
           f"per core (1000 runs in 5 min on 2 cores)")
+    ref = run_times(seeds, REFERENCE, y0)
+    print(f"\naccuracy against converged runs (rtol = atol_position = {REFERENCE['simulation.rtol']:g}, "
+          f"median {statistics.median(ref['cpu']):.1f} s CPU, {statistics.median(ref['steps']):.0f} "
+          f"steps); error by seed [%], bound 0.1 %")
+    print(f"{'tolerances':22s} {'altitude deviation':>30s} {'peak stress increase':>30s}")
+    for label, r in rows.items():
+        errors = [" ".join(f"{100 * (a / b - 1):+.3f}" for a, b in zip(r[key], ref[key]))
+                  for key in ("altitude", "stress")]
+        print(f"{label:22s} {errors[0]:>30s} {errors[1]:>30s}")
+    print(f"{'converged':22s} {' '.join(f'{a:.2f}' for a in ref['altitude']):>30s} "
+          f"{' '.join(f'{1e-6 * p:.3f}' for p in ref['stress']):>30s}  (m, MPa)")
 
 
 if __name__ == "__main__":

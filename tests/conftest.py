@@ -16,7 +16,7 @@ import pytest
 
 from scenario_factory import hanging_chain, tethered_balloon
 from tetherdyn.environment.atmosphere import Atmosphere
-from tetherdyn.environment.turbulence import TurbulenceField
+from tetherdyn.environment.turbulence import TurbulenceField, spline_field
 from tetherdyn.environment.wind import WIND_POWER, WindField, read_wind_csv, resolve_wind_table
 from tetherdyn.physics.records import Air
 
@@ -31,9 +31,8 @@ def _turbulence() -> TurbulenceField:
     interpolate, without the statistics of a generated one."""
     z = np.linspace(0.0, 150.0, 7)
     t = np.linspace(0.0, 10.0, 11)
-    values = np.random.default_rng(11).normal(0.0, 1.5, (t.size, z.size, 3))
-    grid = np.array([z[0], 1.0 / (z[1] - z[0]), z.size, t[0], 1.0 / (t[1] - t[0]), t.size])
-    return TurbulenceField(z, t, values, grid)
+    coefficients = np.random.default_rng(11).normal(0.0, 1.5, (t.size + 2, z.size, 3))
+    return spline_field(z, t, coefficients)
 
 
 def _winds() -> dict[str, WindField]:
@@ -81,7 +80,7 @@ def chain_scenario():
 def air_record(atmosphere: Atmosphere, wind: WindField) -> Air:
     """The kernels' record of an atmosphere and a wind."""
     return Air(atmosphere.params, wind.spec, wind.table, wind.gusts, wind.turbulence_grid,
-               wind.turbulence_values)
+               wind.turbulence_coefficients)
 
 
 def central(fun, x: np.ndarray, step: float) -> np.ndarray:

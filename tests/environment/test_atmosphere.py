@@ -146,3 +146,18 @@ def test_shapes():
     assert np.ndim(atm.density(1000.0)) == 0
     assert isinstance(float(atm.density(1000.0)), float)
     assert atm.density(np.zeros((2, 3))).shape == (2, 3)
+
+
+@pytest.mark.parametrize("dT", [0.0, 15.0])
+def test_density_gradient_against_central_differences(dT):
+    """air_density_and_gradient: the density is air_density's (the same bits), the gradient
+    that of central differences of it inside each layer (h = 1 m, error ~ rho''' h^2)."""
+    from tetherdyn.environment.atmosphere import air_density_and_gradient
+
+    atm = np.array([ATM_USSA1976, 0.0, dT])
+    for z in (-200.0, 500.0, 5000.0, 15000.0, 25000.0, 40000.0, 60000.0, 75000.0):
+        rho, drho = air_density_and_gradient(z, atm)
+        assert rho == air_density(z, atm)
+        fd = (air_density(z + 1.0, atm) - air_density(z - 1.0, atm)) / 2.0
+        assert drho == pytest.approx(fd, rel=1e-7)
+    assert air_density_and_gradient(3000.0, np.array([ATM_CONSTANT, 1.1, 0.0])) == (1.1, 0.0)

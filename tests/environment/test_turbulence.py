@@ -203,22 +203,46 @@ def test_ramp_and_admittance():
 
 
 def test_interpolation_kernels_and_their_derivatives():
-    """Bilinear values at the grid points, held beyond the grid; shear, time rate and the
-    rate's shear against central differences off the knots."""
+    """The spline passes through the samples at the grid points and is held beyond the grid;
+    shear, time rate and the rate's shear against central differences, off the knots and
+    on them (the spline and its rate are continuously differentiable in time)."""
     fld = _field(_spec(seed=3), np.linspace(0.0, 600.0, 7), 8.0, 40.0)
-    g, v = fld.grid, fld.values
+    g, c, v = fld.grid, fld.coefficients, fld.values
     for k in (0, 5, len(fld.times) - 1):
         for i in (0, 3, 6):
-            assert np.allclose(tb.turbulence_xyz(fld.altitudes[i], fld.times[k], g, v), v[k, i])
-    assert np.allclose(tb.turbulence_xyz(-50.0, 1e9, g, v), v[-1, 0])
-    assert tb.turbulence_shear_xyz(700.0, 3.0, g, v, False) == (0.0, 0.0, 0.0)
-    for z, t in ((37.0, 3.11), (333.3, 17.07), (590.0, 38.3)):
-        ref = central(lambda x: np.array(tb.turbulence_xyz(x[0], t, g, v)), np.array([z]), 1e-3)
-        assert_close(tb.turbulence_shear_xyz(z, t, g, v, False), ref[:, 0], 1e-6)
-        ref = central(lambda x: np.array(tb.turbulence_xyz(z, x[0], g, v)), np.array([t]), 1e-5)
-        assert_close(tb.turbulence_rate_xyz(z, t, g, v), ref[:, 0], 1e-6)
-        ref = central(lambda x: np.array(tb.turbulence_rate_xyz(x[0], t, g, v)), np.array([z]), 1e-3)
-        assert_close(tb.turbulence_shear_xyz(z, t, g, v, True), ref[:, 0], 1e-6)
+            assert np.allclose(tb.turbulence_xyz(fld.altitudes[i], fld.times[k], g, c), v[k, i],
+                               rtol=1e-12, atol=1e-12)
+    assert np.allclose(tb.turbulence_xyz(-50.0, 1e9, g, c), v[-1, 0], rtol=1e-12, atol=1e-12)
+    assert tb.turbulence_shear_xyz(700.0, 3.0, g, c, False) == (0.0, 0.0, 0.0)
+    for z, t in ((37.0, 3.11), (333.3, 17.07), (590.0, 38.3), (130.0, fld.times[9])):
+        ref = central(lambda x: np.array(tb.turbulence_xyz(x[0], t, g, c)), np.array([z]), 1e-3)
+        assert_close(tb.turbulence_shear_xyz(z, t, g, c, False), ref[:, 0], 1e-6)
+        ref = central(lambda x: np.array(tb.turbulence_xyz(z, x[0], g, c)), np.array([t]), 1e-5)
+        assert_close(tb.turbulence_rate_xyz(z, t, g, c), ref[:, 0], 1e-6)
+        ref = central(lambda x: np.array(tb.turbulence_rate_xyz(x[0], t, g, c)), np.array([z]), 1e-3)
+        assert_close(tb.turbulence_shear_xyz(z, t, g, c, True), ref[:, 0], 1e-6)
+
+
+def test_spline_rate_is_continuous_at_the_knots():
+    """Left and right limits of the time rate agree at every knot (linear interpolation
+    would jump there by the change of slope), and the rate's integral over an interval is
+    the change of the field over it."""
+    fld = _field(_spec(seed=4), np.linspace(0.0, 600.0, 4), 8.0, 40.0)
+    g, c = fld.grid, fld.coefficients
+    dt = fld.times[1] - fld.times[0]
+    eps = 1e-9 * dt
+    jumps, slopes = [], []
+    for tk in fld.times[1:-1]:
+        left = np.array(tb.turbulence_rate_xyz(250.0, tk - eps, g, c))
+        right = np.array(tb.turbulence_rate_xyz(250.0, tk + eps, g, c))
+        jumps.append(np.abs(right - left).max())
+        slopes.append(np.abs(right).max())
+    assert max(jumps) < 1e-6 * max(slopes)
+    ts = np.linspace(1.3, 23.7, 20001)
+    rate = np.array([tb.turbulence_rate_xyz(250.0, t, g, c) for t in ts])
+    change = (np.array(tb.turbulence_xyz(250.0, ts[-1], g, c))
+              - np.array(tb.turbulence_xyz(250.0, ts[0], g, c)))
+    assert_close(np.trapezoid(rate, ts, axis=0), change, 1e-5)
 
 
 def test_wind_field_adds_turbulence_and_drops_it_for_steady_states():
@@ -226,7 +250,7 @@ def test_wind_field_adds_turbulence_and_drops_it_for_steady_states():
                      np.zeros((0, 8)))
     turb = base.with_turbulence(_spec(seed=1), np.linspace(0, 1000, 11), 100.0)
     z, t = np.full(5, 430.0), np.linspace(1, 90, 5)
-    extra = np.array([tb.turbulence_xyz(zi, ti, turb.turbulence_grid, turb.turbulence_values)
+    extra = np.array([tb.turbulence_xyz(zi, ti, turb.turbulence_grid, turb.turbulence_coefficients)
                       for zi, ti in zip(z, t)])
     assert np.allclose(turb.velocity(z, t), base.velocity(z, t) + extra)
     assert turb.without_gusts().turbulence is None

@@ -107,16 +107,18 @@ def air_density(z, atm):
 
 
 @njit(cache=True, inline="always")
-def air_density_gradient(z, atm):
-    """d rho / dz [kg/m^4] at geometric altitude ``z`` [m] (0 for the constant atmosphere).
+def air_density_and_gradient(z, atm):
+    """(rho [kg/m^3], d rho / dz [kg/m^4]) at geometric altitude ``z`` [m]: the density of
+    :func:`air_density` (the same value) and its gradient, for the Jacobian of the
+    right-hand side (its load blocks need both at every element).
 
     In every layer dp/dH = -g0 p / (R T_std) (hydrostatic) and dT/dH = lapse, so with
     rho = p / (R (T_std + dT)): d rho/dH = rho (-g0 / (R T_std) - lapse / (T_std + dT)),
     and dH/dz = (r0 / (r0 + z))^2. At a layer base the layer above is used (as
-    :func:`ussa1976`). For the Jacobian of the right-hand side.
+    :func:`ussa1976`). The constant atmosphere: (its density, 0).
     """
     if atm[0] == ATM_CONSTANT:
-        return 0.0
+        return atm[1], 0.0
     h = R_EARTH * z / (R_EARTH + z)
     i = 0
     while i < _N_LAYERS - 1 and h >= _H_BASE[i + 1]:
@@ -125,7 +127,7 @@ def air_density_gradient(z, atm):
     t_std = _T_BASE[i] + lapse * (h - _H_BASE[i])
     rho = ussa1976(z, atm[2])[2]
     dh_dz = (R_EARTH / (R_EARTH + z)) ** 2
-    return rho * (-G0 / (R_AIR * t_std) - lapse / (t_std + atm[2])) * dh_dz
+    return rho, rho * (-G0 / (R_AIR * t_std) - lapse / (t_std + atm[2])) * dh_dz
 
 
 @njit(cache=True)

@@ -3,8 +3,12 @@ MIL-F-8785C / MIL-HDBK-1797, coherence between altitudes, frozen in the mean win
 
 The field is generated once per run, before integrating, on a grid of altitudes (uniform,
 spanning the nodes' initial altitudes, as many points as nodes) and times (step
-``1 / (8 f_c)`` over the run), and evaluated in the kernels by bilinear interpolation, so
-the right-hand side pays four table look-ups per element for it.
+``1 / (8 f_c)`` over the run), and evaluated in the kernels by interpolation, linear in
+altitude and a cubic B-spline in time through the samples, so the right-hand side pays eight
+table look-ups per element for it. The spline keeps the wind twice and its time rate (the
+balloon's fluid inertia) once continuously differentiable: linear interpolation in time
+would make the rate jump at every sample, and the integrator would have to stop its steps
+at each of them (on ``vhatb``, every 0.25 s).
 
 Model (``[environment.turbulence]``, :class:`~tetherdyn.scenarios.schema.Turbulence`):
 
@@ -192,12 +196,36 @@ def _decay_coordinate(spec, f, z, speed) -> np.ndarray:
 class TurbulenceField(NamedTuple):
     """A generated field on its grid: ``values[t_k, z_i, axis]`` [m/s] in x, y, z at the
     uniform altitudes ``altitudes`` [m] and times ``times`` [s]; ``grid`` the kernels'
-    encoding ``[z_0, 1/dz, n_z, t_0, 1/dt, n_t]``."""
+    encoding ``[z_0, 1/dz, n_z, t_0, 1/dt, n_t]``; ``coefficients[k + 1, z_i, axis]`` the
+    cubic B-spline coefficients in time (k = -1 .. n_t, one beyond each end) whose spline
+    passes through ``values`` (:func:`spline_field`): what the kernels interpolate."""
 
     altitudes: np.ndarray
     times: np.ndarray
     values: np.ndarray
     grid: np.ndarray
+    coefficients: np.ndarray
+
+
+@njit(cache=True)
+def _spline_values(c, out):
+    """out[k] = (c[k] + 4 c[k + 1] + c[k + 2]) / 6: the spline's values at its knots."""
+    for k in range(out.shape[0]):
+        for i in range(out.shape[1]):
+            for a in range(3):
+                out[k, i, a] = (c[k, i, a] + 4.0 * c[k + 1, i, a] + c[k + 2, i, a]) / 6.0
+
+
+def spline_field(altitudes: np.ndarray, times: np.ndarray,
+                 coefficients: np.ndarray) -> TurbulenceField:
+    """The field of the cubic B-spline in time with ``coefficients`` (n_t + 2, n_z, 3) on
+    the uniform ``times`` (n_t) and ``altitudes`` (n_z): its values at the knots are
+    (c_(k-1) + 4 c_k + c_(k+1)) / 6."""
+    values = np.empty((coefficients.shape[0] - 2,) + coefficients.shape[1:])
+    _spline_values(coefficients, values)
+    grid = np.array([altitudes[0], 1.0 / (altitudes[1] - altitudes[0]), altitudes.size,
+                     times[0], 1.0 / (times[1] - times[0]), times.size])
+    return TurbulenceField(altitudes.copy(), times, values, grid, coefficients)
 
 
 def grid_altitudes(node_altitudes) -> np.ndarray:
@@ -238,15 +266,16 @@ def correlate(xi: np.ndarray, rho: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _assemble(xyz, ramp, out):
-    """out[k, i, a] = ramp[k] xyz[a, i, k mod m] for k = 0 .. m (the last sample closes the
-    periodic record): the kernels' layout, one time slab contiguous."""
+    """out[k + 1, i, a] = ramp[k + 1] xyz[a, i, k mod m] for k = -1 .. m + 1 (the periodic
+    record's spline coefficients one beyond each end): the kernels' layout, one time slab
+    contiguous."""
     m = xyz.shape[2]
-    for k in range(m + 1):
+    for k in range(-1, m + 2):
         km = k % m
-        r = ramp[k]
+        r = ramp[k + 1]
         for i in range(xyz.shape[1]):
             for a in range(3):
-                out[k, i, a] = r * xyz[a, i, km]
+                out[k + 1, i, a] = r * xyz[a, i, km]
 
 
 def generate(spec, altitudes: np.ndarray, mean_wind_xy: np.ndarray,
@@ -282,21 +311,25 @@ def generate(spec, altitudes: np.ndarray, mean_wind_xy: np.ndarray,
     spectrum[0, :, 1:n_freq + 1] = (amp[..., 0] * c - amp[..., 1] * s_).T
     spectrum[1, :, 1:n_freq + 1] = (amp[..., 0] * s_ + amp[..., 1] * c).T
     spectrum[2, :, 1:n_freq + 1] = amp[..., 2].T
-    xyz = np.fft.irfft(spectrum, n=m, axis=-1)  # x_n = sum_k Re(c_k e^(i w_k t_n))
+    # the periodic interpolating cubic spline: (c_(n-1) + 4 c_n + c_(n+1)) / 6 = x_n, i.e.
+    # C_k (2 + cos(2 pi k / m)) / 3 = X_k for the transforms of c and x
+    spectrum[..., 1:n_freq + 1] *= 3.0 / (2.0 + np.cos(2.0 * math.pi * np.arange(1, n_freq + 1) / m))
+    coef = np.fft.irfft(spectrum, n=m, axis=-1)  # c_n = sum_k Re(C_k e^(i w_k t_n))
     times = np.arange(m + 1) * dt
-    ramp = np.ones(m + 1)
+    # the ramp multiplies the coefficient c_n by its value at t_(n-1), so that c_-1 = c_0 = c_1
+    # = 0 under a ramp: the field and its rate start from 0
+    ramp = np.ones(m + 3)
     if spec.ramp > 0.0:
-        ramp = 0.5 * (1.0 - np.cos(math.pi * np.clip(times / spec.ramp, 0.0, 1.0)))
-    values = np.empty((m + 1, z.size, 3))
-    _assemble(xyz, ramp, values)
-    dz = z[1] - z[0]
-    grid = np.array([z[0], 1.0 / dz, z.size, 0.0, 1.0 / dt, m + 1])
-    return TurbulenceField(z.copy(), times, values, grid)
+        ramp = 0.5 * (1.0 - np.cos(math.pi * np.clip((np.arange(-2, m + 1) * dt) / spec.ramp,
+                                                     0.0, 1.0)))
+    coefficients = np.empty((m + 3, z.size, 3))
+    _assemble(coef, ramp, coefficients)
+    return spline_field(z, times, coefficients)
 
 
 # --------------------------------------------------------------------------- kernels
-NO_GRID = np.zeros(6)  # the kernels' encoding of "no turbulence" (with an empty value array)
-NO_VALUES = np.zeros((0, 0, 3))
+NO_GRID = np.zeros(6)  # the kernels' encoding of "no turbulence" (with an empty coefficient array)
+NO_COEFFICIENTS = np.zeros((0, 0, 3))
 
 
 @njit(cache=True, inline="always")
@@ -313,43 +346,65 @@ def _cell(x, x0, inv_h, n):
 
 
 @njit(cache=True, inline="always")
-def turbulence_xyz(z, t, grid, values):
-    """Turbulent wind (x, y, z) [m/s] at altitude ``z`` [m] and time ``t`` [s]: bilinear in
-    the grid ``grid`` / ``values`` (:class:`TurbulenceField`), held beyond its ends."""
-    i, fz, _ = _cell(z, grid[0], grid[1], int(grid[2]))
-    k, ft, _ = _cell(t, grid[3], grid[4], int(grid[5]))
-    w00 = (1.0 - ft) * (1.0 - fz)
-    w01 = (1.0 - ft) * fz
-    w10 = ft * (1.0 - fz)
-    w11 = ft * fz
-    a = values[k, i]
-    b = values[k, i + 1]
-    c = values[k + 1, i]
-    d = values[k + 1, i + 1]
-    return (w00 * a[0] + w01 * b[0] + w10 * c[0] + w11 * d[0],
-            w00 * a[1] + w01 * b[1] + w10 * c[1] + w11 * d[1],
-            w00 * a[2] + w01 * b[2] + w10 * c[2] + w11 * d[2])
+def _bspline(s):
+    """The four cubic B-spline weights of the coefficients k - 1 .. k + 2 at the fraction
+    ``s`` in [0, 1] of the knot interval k (they sum to 1)."""
+    r = 1.0 - s
+    s2 = s * s
+    s3 = s2 * s
+    return (r * r * r / 6.0, (3.0 * s3 - 6.0 * s2 + 4.0) / 6.0,
+            (-3.0 * s3 + 3.0 * s2 + 3.0 * s + 1.0) / 6.0, s3 / 6.0)
 
 
 @njit(cache=True, inline="always")
-def turbulence_rate_xyz(z, t, grid, values):
+def _bspline_slope(s):
+    """d/ds of the weights of :func:`_bspline`."""
+    r = 1.0 - s
+    return -0.5 * r * r, 1.5 * s * s - 2.0 * s, -1.5 * s * s + s + 0.5, 0.5 * s * s
+
+
+@njit(cache=True, inline="always")
+def _spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, a):
+    """Component ``a`` of sum_j b_j c_(k-1+j), linear in altitude between rows i, i + 1
+    (``fz`` the fraction; -1 for the difference row i + 1 minus row i)."""
+    lo = (b0 * coefficients[k, i, a] + b1 * coefficients[k + 1, i, a]
+          + b2 * coefficients[k + 2, i, a] + b3 * coefficients[k + 3, i, a])
+    hi = (b0 * coefficients[k, i + 1, a] + b1 * coefficients[k + 1, i + 1, a]
+          + b2 * coefficients[k + 2, i + 1, a] + b3 * coefficients[k + 3, i + 1, a])
+    if fz < 0.0:
+        return hi - lo
+    return lo + fz * (hi - lo)
+
+
+@njit(cache=True, inline="always")
+def turbulence_xyz(z, t, grid, coefficients):
+    """Turbulent wind (x, y, z) [m/s] at altitude ``z`` [m] and time ``t`` [s]: linear in
+    altitude, the cubic B-spline in time of ``coefficients`` on the grid ``grid``
+    (:class:`TurbulenceField`); held beyond the grid's ends."""
+    i, fz, _ = _cell(z, grid[0], grid[1], int(grid[2]))
+    k, ft, _ = _cell(t, grid[3], grid[4], int(grid[5]))
+    b0, b1, b2, b3 = _bspline(ft)
+    return (_spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, 0),
+            _spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, 1),
+            _spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, 2))
+
+
+@njit(cache=True, inline="always")
+def turbulence_rate_xyz(z, t, grid, coefficients):
     """d/dt at fixed z [m/s^2] of :func:`turbulence_xyz` (0 beyond the time grid)."""
     i, fz, _ = _cell(z, grid[0], grid[1], int(grid[2]))
-    k, _, inside = _cell(t, grid[3], grid[4], int(grid[5]))
+    k, ft, inside = _cell(t, grid[3], grid[4], int(grid[5]))
     if not inside:
         return 0.0, 0.0, 0.0
     g = grid[4]
-    a = values[k, i]
-    b = values[k, i + 1]
-    c = values[k + 1, i]
-    d = values[k + 1, i + 1]
-    return (g * ((1.0 - fz) * (c[0] - a[0]) + fz * (d[0] - b[0])),
-            g * ((1.0 - fz) * (c[1] - a[1]) + fz * (d[1] - b[1])),
-            g * ((1.0 - fz) * (c[2] - a[2]) + fz * (d[2] - b[2])))
+    b0, b1, b2, b3 = _bspline_slope(ft)
+    return (g * _spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, 0),
+            g * _spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, 1),
+            g * _spline_sum(coefficients, k, i, fz, b0, b1, b2, b3, 2))
 
 
 @njit(cache=True, inline="always")
-def turbulence_shear_xyz(z, t, grid, values, rate):
+def turbulence_shear_xyz(z, t, grid, coefficients, rate):
     """d/dz at fixed t [1/s] of :func:`turbulence_xyz` (``rate`` False) or of
     :func:`turbulence_rate_xyz` (True) [1/s^2]; 0 beyond the altitude grid."""
     i, _, inside = _cell(z, grid[0], grid[1], int(grid[2]))
@@ -357,16 +412,13 @@ def turbulence_shear_xyz(z, t, grid, values, rate):
         return 0.0, 0.0, 0.0
     k, ft, t_inside = _cell(t, grid[3], grid[4], int(grid[5]))
     g = grid[1]
-    a = values[k, i]
-    b = values[k, i + 1]
-    c = values[k + 1, i]
-    d = values[k + 1, i + 1]
     if rate:
         if not t_inside:
             return 0.0, 0.0, 0.0
         g *= grid[4]
-        return (g * (d[0] - c[0] - b[0] + a[0]), g * (d[1] - c[1] - b[1] + a[1]),
-                g * (d[2] - c[2] - b[2] + a[2]))
-    return (g * ((1.0 - ft) * (b[0] - a[0]) + ft * (d[0] - c[0])),
-            g * ((1.0 - ft) * (b[1] - a[1]) + ft * (d[1] - c[1])),
-            g * ((1.0 - ft) * (b[2] - a[2]) + ft * (d[2] - c[2])))
+        b0, b1, b2, b3 = _bspline_slope(ft)
+    else:
+        b0, b1, b2, b3 = _bspline(ft)
+    return (g * _spline_sum(coefficients, k, i, -1.0, b0, b1, b2, b3, 0),
+            g * _spline_sum(coefficients, k, i, -1.0, b0, b1, b2, b3, 1),
+            g * _spline_sum(coefficients, k, i, -1.0, b0, b1, b2, b3, 2))

@@ -24,10 +24,10 @@ Encoding (all float64):
     ``(1 - cos pi s)/2`` rising over 0 <= s <= 1, then 1; ramp ``s`` over 0 <= s <= 1,
     then 1. Band factor: 1 inside the band, ``(1 + cos(pi d/taper))/2`` at a distance
     ``d < taper`` outside it, 0 further away (``taper = 0`` is a sharp edge).
-``turbulence_grid[6]``, ``turbulence[n_t, n_z, 3]``
-    A generated turbulence field and its grid (:mod:`tetherdyn.environment.turbulence`);
-    an empty ``turbulence`` (``n_t = 0``) means none. The ``air_*`` kernels add it to the
-    steady wind and the gusts.
+``turbulence_grid[6]``, ``turbulence[n_t + 2, n_z, 3]``
+    A generated turbulence field's grid and its spline coefficients
+    (:mod:`tetherdyn.environment.turbulence`); an empty ``turbulence`` means none. The
+    ``air_*`` kernels add it to the steady wind and the gusts.
 """
 from __future__ import annotations
 
@@ -40,8 +40,8 @@ import numpy as np
 from numba import njit
 
 from tetherdyn.environment.turbulence import (
+    NO_COEFFICIENTS,
     NO_GRID,
-    NO_VALUES,
     TurbulenceField,
     generate,
     grid_altitudes,
@@ -418,7 +418,7 @@ class WindField:
     as kernel-ready arrays.
 
     ``spec`` (float64[6]), ``table`` (float64[m, 3]), ``gusts`` (float64[g, 8]),
-    ``turbulence_grid`` (float64[6]) and ``turbulence_values`` (float64[n_t, n_z, 3]) are the
+    ``turbulence_grid`` (float64[6]) and ``turbulence_coefficients`` (float64[n_t + 2, n_z, 3]) are the
     arrays described in the module docstring; pass them to the kernels. ``turbulence`` is
     the :class:`~tetherdyn.environment.turbulence.TurbulenceField` or None.
     """
@@ -430,7 +430,8 @@ class WindField:
         self.gusts = np.ascontiguousarray(gusts, dtype=np.float64).reshape(-1, 8)
         self.turbulence = turbulence
         self.turbulence_grid = NO_GRID if turbulence is None else turbulence.grid
-        self.turbulence_values = NO_VALUES if turbulence is None else turbulence.values
+        self.turbulence_coefficients = (NO_COEFFICIENTS if turbulence is None
+                                         else turbulence.coefficients)
         if self.spec[0] == WIND_TABLE and self.table.shape[0] == 0:
             raise ValueError("a tabulated wind needs at least one table row")
 
@@ -467,14 +468,15 @@ class WindField:
         z, t = _flat(z, t)
         out = np.empty((z.size, 3))
         _velocity_many(z, t, self.spec, self.table, self.gusts, self.turbulence_grid,
-                       self.turbulence_values, out)
+                       self.turbulence_coefficients, out)
         return out
 
     def acceleration(self, z, t=0.0) -> np.ndarray:
         """Partial time derivative of the wind [m/s^2], shape (n, 3), at fixed ``z``."""
         z, t = _flat(z, t)
         out = np.empty((z.size, 3))
-        _acceleration_many(z, t, self.gusts, self.turbulence_grid, self.turbulence_values, out)
+        _acceleration_many(z, t, self.gusts, self.turbulence_grid, self.turbulence_coefficients,
+                           out)
         return out
 
     def steady(self, z) -> np.ndarray:

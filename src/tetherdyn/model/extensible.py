@@ -242,7 +242,7 @@ class TetherModel:
             has_balloon=bool(self.has_balloon), balloon=self.balloon_props,
             is_ship=bool(self.is_ship), ship=self.ship_props,
             air=Air(self.atmosphere.params, wind_field.spec, wind_field.table, wind_field.gusts,
-                    wind_field.turbulence_grid, wind_field.turbulence_values),
+                    wind_field.turbulence_grid, wind_field.turbulence_coefficients),
             thrust=self.thrust, reference=self.reference,
             work=Work(w.r, w.v, w.force, w.length, w.unit, w.tension, w.moment, w.wind, w.added,
                       w.balloon_wind, w.dwdt))

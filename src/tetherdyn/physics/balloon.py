@@ -9,7 +9,7 @@ import math
 
 from numba import njit
 
-from tetherdyn.environment.atmosphere import air_density, air_density_gradient
+from tetherdyn.environment.atmosphere import air_density, air_density_and_gradient
 from tetherdyn.environment.wind import air_rate_xyz, air_shear_xyz, air_wind_xyz
 
 
@@ -70,8 +70,7 @@ def balloon_blocks(t, r, v, balloon, air, wind, dwdt, du, dz):
     and with fluid inertia d/dz of rho V (1 + Ca) dw/dt.
     """
     z = r[2]
-    rho = air_density(z, air.atm)
-    drho = air_density_gradient(z, air.atm)
+    rho, drho = air_density_and_gradient(z, air.atm)
     s0, s1, s2 = air_shear_xyz(z, t, air, False)
     vol = balloon.volume
     kd = 0.5 * rho * balloon.cd * balloon.area

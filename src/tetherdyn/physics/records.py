@@ -90,7 +90,7 @@ class Air(NamedTuple):
     wind_table: np.ndarray  # float64[m, 3]
     gusts: np.ndarray  # float64[g, 8]
     turbulence_grid: np.ndarray  # float64[6] (:mod:`tetherdyn.environment.turbulence`)
-    turbulence: np.ndarray  # float64[n_t, n_z, 3], empty without turbulence
+    turbulence: np.ndarray  # float64[n_t + 2, n_z, 3] spline coefficients, empty without turbulence
 
 
 class Work(NamedTuple):

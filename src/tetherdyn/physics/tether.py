@@ -20,7 +20,7 @@ import math
 
 from numba import njit
 
-from tetherdyn.environment.atmosphere import ATM_CONSTANT, air_density, air_density_gradient
+from tetherdyn.environment.atmosphere import air_density, air_density_and_gradient
 from tetherdyn.environment.wind import air_shear_xyz, air_wind_xyz
 
 
@@ -302,8 +302,7 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
     area = math.pi * d * d / 4.0
     lj = tether.l0[j]
     zm = 0.5 * (r[j, 2] + r[j + 1, 2])
-    rho = air_density(zm, atm)
-    drho = 0.0 if atm[0] == ATM_CONSTANT else air_density_gradient(zm, atm)
+    rho, drho = air_density_and_gradient(zm, atm)
     kn = 0.5 * rho * cdn * d * lj
     kt = 0.5 * rho * cdt * math.pi * d * lj
     kl = 0.5 * rho * tether.lift_coefficient * d * lj
