@@ -8,9 +8,10 @@ Prints two tables (numbers only; nothing here asserts on time):
    default ``[environment.turbulence]`` (0.5 Hz cut-off), open loop, at ``atol_position`` =
    :data:`SWEEP_ATOL` (its accuracy: ``bench_turbulence.py``), on a local cluster of 1 and
    of 2 worker processes; wall time with the cluster's start, and of the runs once every worker
-   has loaded its kernels and solved its start (a first run of each, not counted); the
-   2-worker / 1-worker speed-up (target >= 1.8) and the time of 1,000 such runs projected from
-   the 2-worker batch (target <= 5 min);
+   has loaded its kernels and solved its start (a first run of each, not counted), and the
+   workers' CPU time per run; the 2-worker / 1-worker speed-up (target >= 1.8) and the time of
+   1,000 such runs projected from the 2-worker batch (target <= 5 min), from its wall time and,
+   for a machine where each worker has a core, from its CPU time;
 2. overhead per run on tiny runs (``hanging-chain``, N = 6, 3 s): a bare ``simulate()`` loop,
    the sweep's run function in-process (:func:`tetherdyn.sweep.execute.run_task`: reused start,
    reduction to metrics and histories), and the same runs through a 1-worker Dask cluster with
@@ -49,7 +50,8 @@ def chain_tasks(n: int):
 
 def timed_sweep(tasks, workers: int, warm) -> dict:
     """Wall of the whole sweep (cluster start included) and of the runs after a warm-up run
-    per worker (``warm``: tasks, one per worker, run first and not counted)."""
+    per worker (``warm``: tasks, one per worker, run first and not counted), and the CPU
+    time the worker processes spent on those runs, per run."""
     from tetherdyn.sweep.execute import ClusterOptions, Runner, dask_client
     from tetherdyn.sweep.store import Store
 
@@ -61,11 +63,14 @@ def timed_sweep(tasks, workers: int, warm) -> dict:
             futures = [client.submit(_warm, t, workers=[w], pure=False)
                        for t, w in zip(warm, client.scheduler_info()["workers"])]
             client.gather(futures)
+            cpu0 = client.run(time.process_time)
             warmed = time.perf_counter()
             runner.evaluate(tasks)
             runs = time.perf_counter() - warmed
+            cpu = sum(client.run(time.process_time).values()) - sum(cpu0.values())
         total = time.perf_counter() - started
-    return {"start_s": up, "runs_s": runs, "total_s": total, "per_run_s": runs / len(tasks)}
+    return {"start_s": up, "runs_s": runs, "total_s": total, "per_run_s": runs / len(tasks),
+            "cpu_per_run_s": cpu / len(tasks)}
 
 
 def _warm(task):
@@ -81,17 +86,19 @@ def scaling(quick: bool) -> None:
     warm = turbulent_tasks(range(1000, 1002))  # same family (start reused), other seeds
     print(f"\n1. scaling: {n} turbulent runs of vhatb (seeds), N = 50, 1200 s, open loop, "
           f"atol_position = {SWEEP_ATOL:g}")
-    print(f"{'workers':>7} {'cluster start [s]':>18} {'runs [s]':>9} {'per run [s]':>12} {'total [s]':>10}")
+    print(f"{'workers':>7} {'cluster start [s]':>18} {'runs [s]':>9} {'per run [s]':>12} "
+          f"{'total [s]':>10} {'worker CPU per run [s]':>23}")
     rows = {}
     for workers in (1, 2):
         r = rows[workers] = timed_sweep(tasks, workers, warm[:workers])
         print(f"{workers:>7} {r['start_s']:>18.2f} {r['runs_s']:>9.2f} {r['per_run_s']:>12.3f} "
-              f"{r['total_s']:>10.2f}")
+              f"{r['total_s']:>10.2f} {r['cpu_per_run_s']:>23.3f}")
     print(f"speed-up of the runs, 2 workers / 1: {rows[1]['runs_s'] / rows[2]['runs_s']:.2f}x "
           f"(with the cluster start: {rows[1]['total_s'] / rows[2]['total_s']:.2f}x; target >= 1.8x)")
     print(f"1000 runs on 2 workers, projected from this batch: "
-          f"{1000 * rows[2]['per_run_s'] / 60:.1f} min (+ {rows[2]['start_s']:.0f} s cluster start; "
-          f"target <= 5 min)")
+          f"{1000 * rows[2]['per_run_s'] / 60:.1f} min of wall time (+ {rows[2]['start_s']:.0f} s "
+          f"cluster start), {1000 * rows[2]['cpu_per_run_s'] / 2 / 60:.1f} min if each worker had "
+          f"a core of its own (from the workers' CPU time); target <= 5 min")
 
 
 def overhead(quick: bool) -> None:
