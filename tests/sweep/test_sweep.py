@@ -129,6 +129,23 @@ def test_the_reused_start_gives_simulate_bit_for_bit(closed):
             np.testing.assert_array_equal(a["thrust"].values, b["thrust"].values)
 
 
+def test_turbulence_seeds_share_the_start_and_give_simulate_bit_for_bit():
+    """A Monte Carlo over seeds solves the steady state once: the seeds share the start key,
+    and the run reusing the first seed's start is simulate()'s."""
+    from tetherdyn.sweep.reuse import start_key  # noqa: PLC0415
+
+    def scenario(seed):
+        return load_scenario("vhatb", {"tether.elements": 5, "simulation.duration": 30.0,
+                                       "environment.gusts": [], "environment.turbulence.seed": seed})
+
+    assert start_key(scenario(0)) == start_key(scenario(1)) != start_key(
+        load_scenario("vhatb", {"tether.elements": 6, "environment.turbulence.seed": 1}))
+    simulate_reusing(scenario(0))
+    a, b = run(scenario(1)).dataset, simulate_reusing(scenario(1)).dataset
+    for name in ("position", "velocity", "max_longitudinal_stress", "tension"):
+        np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
 @pytest.mark.slow  # a local cluster started, busy, then interrupted
 def test_ctrl_c_stops_the_sweep_and_its_workers_and_keeps_finished_runs(tmp_path):
     out = tmp_path / "out"

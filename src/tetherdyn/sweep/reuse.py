@@ -1,11 +1,14 @@
 """What a worker process reuses between runs: the steady state a run starts from and the LQR
 design of a closed loop.
 
-Both are independent of the gusts and of the run's length: the steady state is solved under
-the steady wind with the gusts dropped (:func:`tetherdyn.solvers.steady.solve_steady`), and the design
-linearises about it, again without gusts (:func:`tetherdyn.solvers.linearize.linearize`). So runs whose
-scenarios differ only in ``environment.gusts``, ``simulation.duration`` /
-``output_interval`` / ``checkpoint_interval`` or ``control.enabled`` share one start
+Both are independent of the gusts, of the turbulence and of the run's length: the steady state
+is solved under the steady wind with the gusts dropped (:func:`tetherdyn.solvers.steady.solve_steady`),
+and the design linearises about it, again without gusts (:func:`tetherdyn.solvers.linearize.linearize`);
+the turbulence is generated after the start, on its node altitudes
+(:func:`tetherdyn.solvers.simulate.add_turbulence`). So runs whose scenarios differ only in
+``environment.gusts``, ``environment.turbulence`` (a Monte Carlo over seeds),
+``simulation.duration`` / ``output_interval`` / ``checkpoint_interval`` or ``control.enabled``
+share one start
 (:func:`start_key`), computed by the same functions ``simulate`` calls for the first of them;
 :func:`simulate_reusing` then gives the results of ``simulate(scenario)`` bit for bit
 (tests/sweep/test_sweep.py) at the cost of the integration alone. A vhatb run at N = 50 spends
@@ -49,6 +52,7 @@ def start_key(scenario) -> str:
     """Hash of everything in the scenario but what the start does not depend on (module doc)."""
     data = scenario.model_dump(mode="json")
     data["environment"]["gusts"] = []
+    data["environment"].pop("turbulence", None)
     for key in ("duration", "output_interval", "checkpoint_interval"):
         data["simulation"].pop(key, None)
     if data.get("control") is not None:
