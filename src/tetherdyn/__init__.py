@@ -23,7 +23,11 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from tetherdyn.kernel_cache import use_keyed_cache_dir
+
 __version__ = "0.1.0"
+
+use_keyed_cache_dir()  # numba's cache folder keyed by the kernels' sources (kernel_cache)
 
 _API = {
     "load_scenario": "tetherdyn.scenarios.loader",

@@ -11,7 +11,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / "src" / "tetherdyn"
 # bottom to top; the names are the top-level modules and packages of tetherdyn
 LAYERS = (
-    ("tetherdyn", "errors", "interpolation", "jit_cache"),
+    ("tetherdyn", "errors", "interpolation", "jit_cache", "kernel_cache"),
     ("physics", "environment"),
     ("scenarios",),
     ("model",),

@@ -73,3 +73,32 @@ def test_cold_run_says_it_compiles_and_rtf_excludes_it(tmp_path):
     summary = json.loads(proc.stdout)["summary"]
     assert summary["compile_s"] > 0.0
     assert summary["real_time_factor"] == pytest.approx(summary["simulated_s"] / summary["wall_time_s"])
+
+
+def test_cache_folder_is_keyed_by_every_kernel_module(tmp_path):
+    """The cache folder changes when any module that defines kernels changes (numba alone
+    would keep a caller's stale code after an edit of an inlined callee's file), and not
+    when a module without kernels does."""
+    from tetherdyn.kernel_cache import cache_key, kernel_sources
+
+    (tmp_path / "physics").mkdir()
+    callee = tmp_path / "physics" / "balloon.py"
+    callee.write_text("from numba import njit\n\n@njit\ndef drag(u):\n    return u * u\n")
+    plain = tmp_path / "cli.py"
+    plain.write_text("def main():\n    return 0\n")
+    assert kernel_sources(tmp_path) == [callee]
+    key = cache_key(tmp_path)
+    plain.write_text("def main():\n    return 1\n")
+    assert cache_key(tmp_path) == key
+    callee.write_text(callee.read_text().replace("u * u", "u * abs(u)"))
+    assert cache_key(tmp_path) != key
+
+
+def test_the_package_points_numba_at_the_keyed_folder(tmp_path):
+    """Importing tetherdyn sets numba's cache folder to the keyed one, under a user's
+    NUMBA_CACHE_DIR when given."""
+    code = ("import tetherdyn.physics.tether, numba.core.config as c; "
+            "from tetherdyn.kernel_cache import cache_key; print(c.CACHE_DIR); print(cache_key())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=_cold_env(tmp_path), timeout=120, check=True).stdout.split()
+    assert out[0] == str(tmp_path / "numba-cache" / f"tetherdyn-{out[1]}")
