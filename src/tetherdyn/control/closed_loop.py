@@ -122,16 +122,21 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     the linear law.
     """
     from tetherdyn.control.integral import Integrators, translated_state  # noqa: PLC0415
-    from tetherdyn.control.lqg import DelayedKalman  # noqa: PLC0415
+    from tetherdyn.control.lqg import DelayedKalman, EstimatedMotion  # noqa: PLC0415
     from tetherdyn.control.motion import REFERENCE_STATES, is_motion, motion_controller  # noqa: PLC0415
 
     if is_motion(design):  # the DP reference's acceleration (control/motion.py)
         n = len(design.state_names) - len(REFERENCE_STATES)
         state = np.asarray(design.x0 if x0 is None else x0, float)
-        return motion_controller(design, model, limits, interval,
-                                 state_map(design.state_names[:n], model), state,
-                                 model.thrust.copy() if u0 is None else np.asarray(u0, float),
-                                 open_loop)
+        plant_index = state_map(design.state_names[:n], model)
+        ctl = motion_controller(design, model, limits, interval, plant_index, state,
+                                model.thrust.copy() if u0 is None else np.asarray(u0, float),
+                                open_loop)
+        if lqg is None or open_loop:
+            return ctl
+        x_model = np.empty(n)
+        x_model[plant_index] = state[:n]
+        return EstimatedMotion(ctl, DelayedKalman(lqg, model, x_model, plant_index), x_model)
     index = state_map(design.state_names, model)
     K = np.zeros((design.K.shape[0], len(index)))
     if not open_loop:
@@ -223,12 +228,16 @@ def set_point(design, model, steady) -> tuple[np.ndarray, np.ndarray]:
     return x0, u0
 
 
-def compare_open_closed(scenario, design, *, interval: float = 1.0, steady=None) -> dict:
+def compare_open_closed(scenario, design, *, interval: float = 1.0, steady=None, lqg=None,
+                        open_loop: dict | None = None) -> dict:
     """Nonlinear runs of ``scenario`` (its gusts, duration and solver) from its steady state
-    with the steady thrust held (open loop) and with ``design`` fed back (closed loop).
+    with the steady thrust held (open loop) and with ``design`` fed back (closed loop; on the
+    Kalman estimate of ``lqg``, an LqgDesign, when given).
 
     Returns per loop the critical parameters and the ship's practicality figures, the
-    datasets, and the reductions [%] (see :mod:`tetherdyn.control.performance`).
+    datasets, and the reductions [%] (see :mod:`tetherdyn.control.performance`);
+    ``open_loop`` (the "open" entry of an earlier call on the same scenario) is reused
+    instead of run again.
     """
     from tetherdyn.control.performance import critical_parameters, reductions  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
@@ -237,12 +246,14 @@ def compare_open_closed(scenario, design, *, interval: float = 1.0, steady=None)
 
     limits = ShipLimits.from_scenario(scenario)
     st = steady if steady is not None else solve_steady(build_model(scenario))
-    out: dict = {}
-    for label, open_loop in (("open", True), ("closed", False)):
+    out: dict = {} if open_loop is None else {"open": open_loop}
+    for label, zero_gain in (("open", True), ("closed", False)):
+        if label in out:
+            continue
         model = build_model(scenario)
         x0, u0 = set_point(design, model, st)
         ctl = controller_from_design(design, model, limits, interval, x0=x0, u0=u0,
-                                     open_loop=open_loop)
+                                     open_loop=zero_gain, lqg=None if zero_gain else lqg)
         result = simulate(scenario, model=model, y0=st.state, controller=ctl)
         out[label] = {**critical_parameters(result.dataset), **ctl.summary(result.dataset),
                       "dataset": result.dataset}

@@ -17,9 +17,11 @@ nonlinear model with the gain zero (the input's open loop) and fed back:
 
 Reported per run: the critical parameters open and closed, their reductions [%] and the
 ship's effort (peak thrust, speed, acceleration, displacement) against its limits; per input
-model and plane, the medians over the gusts. ``feedback`` names the state the controller
-feeds back: only ``"full-state"`` is implemented; the output-feedback (LQG) column is a
-separate estimator that plugs in here (:data:`FEEDBACK`).
+model, feedback and plane, the medians over the gusts. ``feedback`` names what the
+controller feeds back (:data:`FEEDBACK`): ``"full-state"``, the scenario's LQR on the whole
+state; ``"output"``, the gain flown on the Kalman estimate from the sensors of
+``[control.estimator]`` (:mod:`tetherdyn.control.lqg`: its effort factor, noisy, sampled,
+delayed measurements), against the same open loop.
 """
 from __future__ import annotations
 
@@ -51,7 +53,7 @@ ASSUMPTIONS: dict[str, dict] = {
                                    "max_acceleration": 0.2},
                           "weights": {"effort": 0.01, "ship_speed": 3.0, "ship_displacement": 2000.0}},
 }
-FEEDBACK = ("full-state",)  # "output": the LQG estimator (control/lqg, another branch)
+FEEDBACK = ("full-state", "output")
 JET_GUSTS = [(plane, duration) for plane in ("in-plane", "out-of-plane")
              for duration in (60.0, 120.0, 240.0, 480.0)]  # the study's jet-level durations [s]
 GUST = {"shape": "one-minus-cosine", "amplitude": 10.0, "altitude": [10000.0, 14000.0],
@@ -93,49 +95,95 @@ def gust_case(scenario, plane: str, duration: float, after_gust: float = AFTER_G
     return sc
 
 
+def feedback_laws(sc, feedback: tuple[str, ...], interval: float) -> dict:
+    """feedback -> (LqrDesign, LqgDesign or None, disk margin) for the input-model scenario ``sc``
+    and the control ``interval`` [s]:
+    the full-state LQR of its weights, the output-feedback gain and filter of its
+    ``[control.estimator]`` (enabled for the design) and the disk margin at the plant input
+    of the sampled loop each one flies (:mod:`tetherdyn.control.lqg`)."""
+    from tetherdyn.control.design import design_for_scenario, linear_model_of  # noqa: PLC0415
+    from tetherdyn.control.lqg import design_lqg, disk_margin, lqg_loop, sampled_omega, state_feedback_loop  # noqa: PLC0415
+    from tetherdyn.control.performance import SampledPlant  # noqa: PLC0415
+    from tetherdyn.model.build import build_model  # noqa: PLC0415
+
+    if sc.control is None and "output" in feedback:
+        raise ScenarioError(f"{sc.name}: output feedback needs a [control] table (its [control.estimator])")
+    lm = linear_model_of(sc)
+    plant = SampledPlant.from_linear_model(lm, interval)
+    omega = sampled_omega(interval)
+    out = {}
+    for kind in feedback:
+        enabled = sc.model_copy(deep=True)
+        if sc.control is not None:
+            enabled.control.estimator.enabled = kind == "output"
+        enabled._source_dir = sc.source_dir
+        _, design = design_for_scenario(enabled, linear_model=lm)
+        lqg = None
+        if kind == "output":
+            lqg = design_lqg(lm, design, build_model(enabled), enabled.control.estimator, interval,
+                             plant=plant)
+            margin = disk_margin(lqg_loop(lqg), omega)
+        else:
+            margin = disk_margin(state_feedback_loop(plant.Phi, plant.Gamma_u, design, interval), omega)
+        out[kind] = (design, lqg, margin)
+    return out
+
+
 def compare_inputs(scenario, *, variants: dict[str, dict] = VARIANTS, gusts=JET_GUSTS,
-                   feedback: str = "full-state", interval: float = 1.0,
+                   feedback: str | tuple[str, ...] = "full-state", interval: float = 1.0,
                    after_gust: float = AFTER_GUST, gust: dict = GUST,
                    progress: Callable[[str], None] | None = None) -> dict:
-    """Rows (one per input model, plane and gust duration) and medians (per input model and
-    plane) of the open- and closed-loop critical parameters, reductions [%] and ship effort."""
+    """Rows (one per input model, feedback, plane and gust duration) and medians (per input
+    model, feedback and plane) of the open- and closed-loop critical parameters, reductions
+    [%], ship effort and the loop's disk margin at the plant input; ``feedback`` is one of
+    :data:`FEEDBACK` or a tuple of them (the open loop is run once for all)."""
     from tetherdyn.control.closed_loop import compare_open_closed  # noqa: PLC0415
-    from tetherdyn.control.design import design_for_scenario  # noqa: PLC0415
 
-    if feedback not in FEEDBACK:
-        raise ScenarioError(f"feedback = {feedback!r}: implemented are {', '.join(FEEDBACK)} "
-                            "(output feedback needs the LQG estimator)")
+    kinds = (feedback,) if isinstance(feedback, str) else tuple(feedback)
+    bad = [k for k in kinds if k not in FEEDBACK]
+    if bad or not kinds:
+        raise ScenarioError(f"feedback = {feedback!r}: allowed are {', '.join(FEEDBACK)} or a tuple of them")
     report = progress or (lambda text: None)
     rows = []
     for name, changes in variants.items():
-        report(f"{name}: linear model and LQR")
+        report(f"{name}: linear model, LQR" + (" and Kalman filter" if "output" in kinds else ""))
         sc = ship_variant(scenario, changes)
-        _, design = design_for_scenario(sc)
+        laws = feedback_laws(sc, kinds, interval)
         for plane, duration in gusts:
-            report(f"{name}: {plane} gust of {duration:g} s, open and closed loop")
-            result = compare_open_closed(gust_case(sc, plane, duration, after_gust, gust),
-                                         design, interval=interval)
-            row = {"input": name, "feedback": feedback, "plane": plane, "gust_s": duration}
-            for loop in ("open", "closed"):
-                for key in ("altitude_deviation_m", "stress_increase_Pa", *EFFORT):
-                    row[f"{loop}_{key}"] = result[loop].get(key)
-            row["altitude_reduction_pct"] = result["altitude_deviation_m_reduction_pct"]
-            row["stress_reduction_pct"] = result["stress_increase_Pa_reduction_pct"]
-            row["max_thrust_N"] = float(min(sc.base.ship.max_thrust, sc.base.ship.surge("max_thrust")))
-            row["max_speed_m_s"] = sc.base.ship.max_speed
-            row["max_acceleration_m_s2"] = sc.base.ship.max_acceleration
-            rows.append(row)
+            case = gust_case(sc, plane, duration, after_gust, gust)
+            opened = None
+            for kind, (design, lqg, margin) in laws.items():
+                report(f"{name}: {plane} gust of {duration:g} s, {kind} feedback")
+                result = compare_open_closed(case, design, interval=interval, lqg=lqg, open_loop=opened)
+                opened = result["open"]
+                rows.append(comparison_row(result, sc, name, kind, plane, duration, margin))
     return {"rows": rows, "medians": medians(rows)}
 
 
+def comparison_row(result: dict, sc, name: str, feedback: str, plane: str, duration: float,
+                   margin: float) -> dict:
+    """One row of :func:`compare_inputs` from a :func:`compare_open_closed` result."""
+    row = {"input": name, "feedback": feedback, "plane": plane, "gust_s": duration, "disk_margin": margin}
+    for loop in ("open", "closed"):
+        for key in ("altitude_deviation_m", "stress_increase_Pa", *EFFORT):
+            row[f"{loop}_{key}"] = result[loop].get(key)
+    row["altitude_reduction_pct"] = result["altitude_deviation_m_reduction_pct"]
+    row["stress_reduction_pct"] = result["stress_increase_Pa_reduction_pct"]
+    row["max_thrust_N"] = float(min(sc.base.ship.max_thrust, sc.base.ship.surge("max_thrust")))
+    row["max_speed_m_s"] = sc.base.ship.max_speed
+    row["max_acceleration_m_s2"] = sc.base.ship.max_acceleration
+    return row
+
+
 def medians(rows: list[dict]) -> list[dict]:
-    """Per (input, plane): median reductions [%] over the gusts and the peak effort (the
-    largest over the gusts) against the limits."""
+    """Per (input, feedback, plane): median reductions [%] over the gusts and the peak effort
+    (the largest over the gusts) against the limits."""
     out = []
-    keys = list(dict.fromkeys((r["input"], r["plane"]) for r in rows))
-    for name, plane in keys:
-        sel = [r for r in rows if r["input"] == name and r["plane"] == plane]
-        m = {"input": name, "plane": plane, "feedback": sel[0]["feedback"], "gusts": len(sel)}
+    keys = list(dict.fromkeys((r["input"], r["feedback"], r["plane"]) for r in rows))
+    for name, feedback, plane in keys:
+        sel = [r for r in rows if (r["input"], r["feedback"], r["plane"]) == (name, feedback, plane)]
+        m = {"input": name, "plane": plane, "feedback": feedback, "gusts": len(sel),
+             "disk_margin": sel[0]["disk_margin"]}
         for key in ("altitude_reduction_pct", "stress_reduction_pct"):
             values = [r[key] for r in sel if r[key] is not None]
             m[key] = float(np.median(values)) if values else None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from tetherdyn.control.integral import design_integral_lqr
+from tetherdyn.control.lqg import lqg_weights
 from tetherdyn.control.lqr import design_lqr, input_allowance
 from tetherdyn.errors import ScenarioError
 from tetherdyn.model.build import build_model
@@ -20,13 +21,17 @@ def design_for_scenario(scenario, weights: ControlWeights | dict | None = None, 
     scenario's ``[control.weights]`` (or the schema's defaults), the thrust allowance to
     ``base.ship.max_thrust``; with ``[control.integral]`` enabled (the default when the
     scenario has a ``[control]`` table) the design has integral action
-    (:func:`tetherdyn.control.integral.design_integral_lqr`).
+    (:func:`tetherdyn.control.integral.design_integral_lqr`); with ``[control.estimator]``
+    enabled the gain is the one flown on the estimate, its effort weight multiplied by the
+    estimator's ``effort_factor`` (:func:`tetherdyn.control.lqg.lqg_weights`).
     """
     if scenario.base.ship is None:
         raise ScenarioError(f"LQR design needs base.kind = 'ship', not '{scenario.base.kind.value}'")
     linear_model = linear_model or linear_model_of(scenario)
     if weights is None and scenario.control is not None:
         weights = scenario.control.weights
+    if scenario.control is not None and scenario.control.estimator.enabled:
+        weights = lqg_weights(weights, scenario.control.estimator)
     integral = scenario.control.integral if scenario.control is not None else None
     if integral is not None and integral.enabled:
         design = design_integral_lqr(linear_model, weights, integral,

@@ -17,7 +17,15 @@ recovery a fictitious thrust noise q (``recovery_thrust``) adds q^2 Gamma_u Gamm
 the process noise of x (Doyle & Stein 1979, IEEE TAC 24(4); for sampled loops Maciejowski
 1985, Automatica 21(1)): as q grows the loop broken at the plant input tends to the
 state-feedback loop K (zI - Phi)^-1 Gamma, whose margins LQG alone does not guarantee
-(Doyle 1978, IEEE TAC 23(4)).
+(Doyle 1978, IEEE TAC 23(4)). The recovery is bought with sensor noise in the thrust, and it
+stops short of the target with a whole interval of delay; the gain flown on the estimate is
+therefore designed with its own weights (:func:`lqg_weights`, ``[control.estimator.weights]``):
+a tighter ship-speed allowance damps the ship, which widens the target loop's disk margin at
+its crossover, so that a moderate q brings the LQG loop above the required margin.
+
+A motion input's DP reference (four states of its linear model) is the controller's own
+state: it is read exactly, a channel of nominal noise :data:`REFERENCE_NOISE`, and the
+recovery noise q / m (m: :func:`recovery_mass`) acts on the plant's rows only.
 
 Delays: a sample taken at t_k is used from t_{k+m} on, m the largest sensor delay rounded up
 to whole control intervals (conservative for the faster sensors). The filter runs on the
@@ -43,6 +51,11 @@ from tetherdyn.control.kalman import KalmanFilter, steady_kalman
 from tetherdyn.control.performance import SampledPlant
 from tetherdyn.control.sensors import SensorSet, measure, measurement_matrix
 
+# a motion input's DP reference (x, y [m], vx, vy [m/s]) is the controller's own state, read
+# exactly; the filter takes it as a channel with this nominal noise (well below the GNSS's,
+# to keep the Riccati equation well conditioned)
+REFERENCE_NOISE = np.array([1.0e-3, 1.0e-3, 1.0e-4, 1.0e-4])
+
 
 @dataclass
 class LqgDesign:
@@ -67,38 +80,78 @@ class LqgDesign:
     def n_meas(self) -> int:
         return self.C.shape[0]
 
+    @property
+    def n_reference(self) -> int:
+        """Channels of the DP reference (a motion input's; 0 for the thrust input)."""
+        return self.n_meas - len(self.sensors.channels)
+
+
+def lqg_weights(weights, estimator) -> dict:
+    """The LQR weights of the gain flown on the estimate: ``weights`` (ControlWeights, its dict
+    or None) with the keys the estimator's ``weights`` sets replaced (module docstring)."""
+    from tetherdyn.control.lqr import resolve_weights  # noqa: PLC0415
+
+    return {**resolve_weights(weights).model_dump(), **estimator.weights.model_dump(exclude_none=True)}
+
+
+def plant_states(design, model) -> np.ndarray:
+    """Index into ``model``'s state of the design's plant states (all but a motion input's DP
+    reference, which the controller itself generates and knows exactly)."""
+    from tetherdyn.control.motion import REFERENCE_STATES, is_motion  # noqa: PLC0415
+    from tetherdyn.control.states import state_map  # noqa: PLC0415
+
+    n = len(design.state_names) - (len(REFERENCE_STATES) if is_motion(design) else 0)
+    return state_map(design.state_names[:n], model)
+
 
 def design_lqg(lm, design, model, estimator, interval: float, *, plant: SampledPlant | None = None
                ) -> LqgDesign:
     """Kalman filter for ``design`` (an LqrDesign on ``lm``) from the sensors of ``estimator``
     (:class:`tetherdyn.scenarios.schema.Estimator`); ``model`` is the nonlinear model whose
-    measurement function gives C at the design's x0."""
-    from tetherdyn.control.states import state_map  # noqa: PLC0415
+    measurement function gives C at the design's x0 (zero columns for a motion input's DP
+    reference states: no sensor sees them, the filter predicts them from the commands)."""
+    from tetherdyn.control.performance import n_dof  # noqa: PLC0415
 
     sensors = SensorSet.from_estimator(estimator)
     sensors.check_rates(interval)
     plant = plant or SampledPlant.from_linear_model(lm, interval)
-    index = state_map(design.state_names, model)
+    index = plant_states(design, model)
     x0 = np.empty(index.size)
-    x0[index] = design.x0
-    C_x = measurement_matrix(model, x0, sensors.names)[:, index]
-    n, nd = plant.Phi.shape[0], plant.Phi.shape[0] // 2
+    x0[index] = design.x0[: index.size]
+    n, nd = plant.Phi.shape[0], n_dof(lm)
+    n_ref = n - index.size
+    C_x = np.zeros((len(sensors.channels) + n_ref, n))
+    C_x[: len(sensors.channels), : index.size] = measurement_matrix(model, x0, sensors.names)[:, index]
+    C_x[len(sensors.channels):, index.size:] = np.eye(n_ref)
+    noise = np.concatenate([sensors.noise, REFERENCE_NOISE[:n_ref]])
     Gw = plant.Gamma_w
     nw = Gw.shape[1]
     E = np.zeros((n, nw))
-    E[nd:] = np.asarray(lm.B, float)[:nd, lm.n_control:]  # M^-1 B_wdot
+    E[nd:2 * nd] = np.asarray(lm.B, float)[:nd, lm.n_control:]  # M^-1 B_wdot
     Phi = np.block([[plant.Phi, Gw], [np.zeros((nw, n)), np.eye(nw)]])
     Gamma = np.vstack([plant.Gamma_u, np.zeros((nw, plant.Gamma_u.shape[1]))])
     H = np.hstack([np.eye(n), E])
     W = np.zeros_like(Phi)
-    W[:n, :n] = estimator.recovery_thrust**2 * plant.Gamma_u @ plant.Gamma_u.T
+    q = estimator.recovery_thrust / (recovery_mass(model) if n_ref else 1.0)
+    Gp = plant.Gamma_u[: index.size]  # the recovery noise acts on the plant, not on the reference
+    W[: index.size, : index.size] = q**2 * Gp @ Gp.T
+    W[index.size:n, index.size:n] = np.diag(REFERENCE_NOISE[:n_ref] ** 2)  # keeps its modes detectable
     W[n:, n:] = estimator.wind_noise**2 * np.eye(nw)
     W = 0.5 * (W + W.T)
     C = C_x @ H
-    kalman = steady_kalman(Phi, C, W, sensors.noise)
+    kalman = steady_kalman(Phi, C, W, noise)
     return LqgDesign(design=design, sensors=sensors, Phi=Phi, Gamma=Gamma, C=C, H=H, C_x=C_x, plant=plant,
                      kalman=kalman, delay=sensors.delay_steps(interval), interval=interval,
                      seed=estimator.seed)
+
+
+def recovery_mass(model) -> float:
+    """Mass [kg] turning the recovery thrust q [N] into the acceleration noise q / m of a
+    motion input (whose input is the DP reference's acceleration): the mean of the ship's
+    surge and sway masses (:func:`tetherdyn.control.limits.ship_body_mass`)."""
+    from tetherdyn.control.limits import ship_body_mass  # noqa: PLC0415
+
+    return float(np.mean(ship_body_mass(model)))
 
 
 @dataclass
@@ -146,27 +199,59 @@ class DelayedKalman:
     def __init__(self, lqg: LqgDesign, model, x0_model: np.ndarray, index: np.ndarray, *, noise: bool = True):
         self.lqg, self.model, self.index = lqg, model, index
         self.y0 = measure(model, 0.0, x0_model, lqg.sensors.names)
+        self.ref0 = self._reference(0.0) if lqg.n_reference else None
         self.rng = np.random.default_rng(lqg.seed)
         self.noise = noise
         self.state = initial_state(lqg)
         self._pending: tuple[np.ndarray, np.ndarray] | None = None
         self.log: dict = {"time": [], "measured": [], "estimate_error": []}
 
-    def estimate(self, t: float, y: np.ndarray) -> np.ndarray:
+    def _reference(self, t: float) -> np.ndarray:
+        from tetherdyn.control.motion import reference_at  # noqa: PLC0415
+
+        return reference_at(self.model.reference, t)
+
+    def deviation(self, t: float, y: np.ndarray) -> np.ndarray:
+        """dx^ on the design's state order from the sensors at state y of time t."""
         meas = measure(self.model, t, y, self.lqg.sensors.names) - self.y0
         if self.noise:
             meas = meas + self.lqg.sensors.noise * self.rng.standard_normal(meas.size)
+        if self.lqg.n_reference:  # read exactly
+            meas = np.concatenate([meas, self._reference(t) - self.ref0])
         x, zf = estimate_step(self.lqg, self.state, meas)
         self._pending = (zf, meas)
-        out = np.empty(x.size)
-        out[self.index] = x
         self.log["time"].append(t)
         self.log["measured"].append(meas)
+        return x
+
+    def estimate(self, t: float, y: np.ndarray) -> np.ndarray:
+        """dx^ of the plant's states on the model's state order."""
+        x = self.deviation(t, y)
+        out = np.empty(self.index.size)
+        out[self.index] = x[: self.index.size]
         return out
 
     def applied(self, du: np.ndarray) -> None:
         zf, meas = self._pending
         self.state = advance_step(self.lqg, self.state, zf, meas, du)
+
+
+class EstimatedMotion:
+    """A motion input's controller (:class:`tetherdyn.control.motion.MotionController`) fed
+    the estimate: it sees the plant's state as x0 + dx^ (and its own DP reference exactly);
+    the estimator is told the reference acceleration actually applied."""
+
+    def __init__(self, inner, estimator: DelayedKalman, x0_model: np.ndarray):
+        self.inner, self.estimator, self.x0_model = inner, estimator, np.asarray(x0_model, float)
+        self.interval, self.log = inner.interval, inner.log
+
+    def thrust(self, t: float, y: np.ndarray) -> np.ndarray:
+        bias = self.inner.thrust(t, self.x0_model + self.estimator.estimate(t, y))
+        self.estimator.applied(np.asarray(self.log["applied"][-1], float))
+        return bias
+
+    def summary(self, dataset) -> dict:
+        return self.inner.summary(dataset)
 
 
 def controller_matrices(lqg: LqgDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

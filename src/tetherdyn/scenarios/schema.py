@@ -601,6 +601,18 @@ class Sensors(Strict):
                 for k, v in data.items()}
 
 
+class EstimatorWeights(Strict):
+    """Changes to [control.weights] (same keys and units) for the gain flown on the estimate;
+    a key left out keeps the scenario's value."""
+
+    altitude: Optional[Number(1.0e-6, 1.0e6)] = None  # m
+    stress: Optional[Number(1.0e-3, 1.0e12)] = None  # Pa
+    ship_displacement: Optional[Number(1.0e-6, 1.0e7)] = None  # m
+    ship_speed: Optional[Number(1.0e-6, 340.0)] = None  # m/s
+    lean: Optional[Number(1.0e-6, 1.0e6)] = None  # m
+    effort: Optional[Number(1.0e-9, 1.0e9)] = None
+
+
 class Estimator(Strict):
     """Output feedback (LQG): a steady-state Kalman filter on the sampled linear model fed
     by the ``use``d sensors replaces the full state (docs/control.md)."""
@@ -615,9 +627,13 @@ class Estimator(Strict):
     # (process noise on every wind band of the linear model)
     wind_noise: Number(0.0, 340.0, above=True) = 0.1
     # N, loop-transfer recovery (Doyle & Stein 1979): standard deviation of a fictitious thrust
-    # noise per interval added to the filter's process noise, q^2 Gamma_u Gamma_u^T; 0 = the
-    # plain Kalman filter
-    recovery_thrust: Number(0.0, 1.0e12) = 1.0e6
+    # noise per interval added to the filter's process noise, q^2 Gamma_u Gamma_u^T (a motion
+    # input: q / ship mass on its acceleration); 0 = the plain Kalman filter
+    recovery_thrust: Number(0.0, 1.0e12) = 1.5e6
+    # the gain flown on the estimate: these keys replace control.weights' (robustness: a tighter
+    # ship-speed allowance damps the ship and widens the margin at the loop's crossover, so that
+    # the filter recovers it with little fictitious noise; docs/control.md, section 10)
+    weights: EstimatorWeights = Field(default_factory=lambda: EstimatorWeights(ship_speed=0.5))
     seed: Annotated[int, Field(strict=True, ge=0)] = 0  # measurement-noise generator
 
     checks: ClassVar[tuple[Check, ...]] = (

@@ -8,7 +8,7 @@ import numpy as np
 
 from tetherdyn.control import closed_loop, lqr
 from tetherdyn.control.integral import design_integral_lqr
-from tetherdyn.control.lqg import design_lqg
+from tetherdyn.control.lqg import design_lqg, lqg_weights
 from tetherdyn.control.margins import design_margins
 from tetherdyn.scenarios.schema import Control
 from tetherdyn.solvers.linearize import linearize
@@ -46,6 +46,8 @@ def make_controller(trim, weighting: str, with_margins: bool = False):
     control_table = getattr(sc, "control", None) or Control(interval=CONTROL_INTERVAL)
     weights = control_table.weights.model_dump()
     weights.update(WEIGHTINGS[weighting])
+    if control_table.estimator.enabled:
+        weights = lqg_weights(weights, control_table.estimator)
     if control_table.integral.enabled:
         design = design_integral_lqr(
             lm, weights, control_table.integral, max_thrust=sc.base.ship.max_thrust)

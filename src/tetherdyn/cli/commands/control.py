@@ -29,7 +29,7 @@ TRADEOFF_COLUMNS = ["weight", "value", "gain_norm", "max_real_pole", "min_phase_
                     "out-of-plane_lean_reduction_pct", "out-of-plane_ship_displacement_m",
                     "out-of-plane_thrust_change_N"]
 
-INPUT_COLUMNS = ["input", "plane", "altitude_reduction_pct", "stress_reduction_pct",
+INPUT_COLUMNS = ["input", "feedback", "plane", "disk_margin", "altitude_reduction_pct", "stress_reduction_pct",
                  "closed_ship_peak_thrust_N_horizontal", "max_thrust_N",
                  "closed_ship_peak_speed_m_s_horizontal", "closed_ship_peak_acceleration_m_s2_horizontal",
                  "closed_ship_peak_displacement_m_horizontal"]
@@ -64,6 +64,9 @@ def _arguments(p: argparse.ArgumentParser) -> None:
                         "in the sampled linear loop")
     p.add_argument("--compare-inputs", action="store_true",
                    help="the ship's input models side by side on the jet-level gust set (nonlinear, slow)")
+    p.add_argument("--feedback", choices=("full-state", "output", "both"), default="full-state",
+                   help="with --compare-inputs: the state fed back, full state, the Kalman estimate of "
+                        "[control.estimator] (output) or both (default: full-state)")
     p.add_argument("--cross-wind-design", action="store_true",
                    help="out-of-plane: the gusted-state design against the lean-cost one (nonlinear, slow)")
 
@@ -92,6 +95,8 @@ def variant_overrides(args: argparse.Namespace) -> list[str]:
         out.append(f"control.integral.enabled={'true' if args.integral == 'on' else 'false'}")
     if args.sensors is not None and not args.lqg:
         raise ScenarioError(f"--sensors {args.sensors!r} needs --lqg")
+    if args.feedback != "full-state" and not args.compare_inputs:
+        raise ScenarioError(f"--feedback {args.feedback} needs --compare-inputs")
     if args.lqg:
         out.append("control.estimator.enabled=true")
     if args.sensors is not None:
@@ -183,8 +188,14 @@ def cmd_control(args: argparse.Namespace) -> int:
         from tetherdyn.control.comparison import ASSUMPTIONS, VARIANTS, compare_inputs
 
         phase("input models side by side (nonlinear gust runs)")
-        report["input_models"] = compare_inputs(scenario, variants={**VARIANTS, **ASSUMPTIONS},
-                                                interval=control.interval, progress=phase.detail)
+        feedback = ("full-state", "output") if args.feedback == "both" else (args.feedback,)
+        models = compare_inputs(scenario, variants=VARIANTS, feedback=feedback,
+                                interval=control.interval, progress=phase.detail)
+        if "full-state" in feedback:  # what it takes: the thesis's assumptions, full state
+            extra = compare_inputs(scenario, variants=ASSUMPTIONS, interval=control.interval,
+                                   progress=phase.detail)
+            models = {key: models[key] + extra[key] for key in models}
+        report["input_models"] = models
     if args.cross_wind_design:
         from tetherdyn.control.comparison import JET_GUSTS
         from tetherdyn.control.cross_wind import gusted_comparison
