@@ -3,8 +3,9 @@
 For each case type of the VHATB study (``tetherdyn.study.cases``: the six 1-cos gust cases at
 their 120 s duration and the whole-profile step, N = 40 as shipped; ``--elements`` to change
 it) the nonlinear model is run with the steady thrust held (open loop), the scenario's LQR on
-the full state (integral action on) and the same gain on the Kalman estimate from the default
-sensors of ``[control.estimator]`` (noisy, sampled, delayed). Prints the reductions of the
+the full state (integral action on) and the gain flown on the Kalman estimate (its weights
+changed by ``[control.estimator.weights]``) from the default sensors of
+``[control.estimator]`` (noisy, sampled, delayed). Prints the reductions of the
 critical parameters, the LQG's as a fraction of the full-state ones, and the simultaneous disk
 margins at the plant input of the sampled state-feedback loop and of the LQG loop.
 

@@ -33,9 +33,32 @@ def test_input_models_side_by_side_on_a_small_ship():
     assert motion["open_ship_peak_displacement_m_horizontal"] < 0.2  # the DP holds station
 
 
-def test_output_feedback_is_not_implemented_here():
-    with pytest.raises(ScenarioError, match="full-state"):
-        compare_inputs(ship_case(), feedback="output")
+def test_unknown_feedback_is_refused_before_any_run():
+    for bad in ("kalman", ("full-state", "observer"), ()):
+        with pytest.raises(ScenarioError, match="allowed are full-state, output"):
+            compare_inputs(ship_case(), feedback=bad)
+
+
+@pytest.mark.slow
+def test_output_feedback_columns_for_both_input_models():
+    """vhatb-ship, N = 6, one in-plane gust: each input model gets a full-state and an
+    output-feedback row against one shared open loop; the LQG loop reduces the altitude and
+    keeps within the ship's limits, and its disk margin is the sampled LQG loop's."""
+    from tetherdyn.scenarios.loader import load_scenario
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 6})
+    variants = {k: VARIANTS[k] for k in ("dp-motion", "thrust-isotropic")}
+    out = compare_inputs(sc, variants=variants, gusts=[("in-plane", 120.0)], after_gust=120.0,
+                         feedback=("full-state", "output"))
+    rows = {(r["input"], r["feedback"]): r for r in out["rows"]}
+    assert list(rows) == [(i, f) for i in variants for f in ("full-state", "output")]
+    assert [(m["input"], m["feedback"]) for m in out["medians"]] == list(rows)
+    for name in variants:
+        full, lqg = rows[(name, "full-state")], rows[(name, "output")]
+        assert lqg["open_altitude_deviation_m"] == full["open_altitude_deviation_m"]  # one open loop
+        assert lqg["closed_altitude_deviation_m"] < lqg["open_altitude_deviation_m"]
+        assert lqg["closed_ship_speed_fraction"] <= 1.0 + 1e-6
+        assert 0.0 < lqg["disk_margin"] < 2.0 and lqg["disk_margin"] != full["disk_margin"]
 
 
 def _altitude(model, wind):

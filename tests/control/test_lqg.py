@@ -94,6 +94,21 @@ def _plant_matrices():
     return p.Phi, p.Gamma_u
 
 
+@pytest.mark.parametrize("a, dt", [(0.5, 1.0), (1.2, 0.1)])
+def test_sampled_disk_margin_of_an_integrator_loop_matches_the_closed_form(a, dt):
+    """L(z) = a / (z - 1): |(1 - L)/(1 + L)| = |z - 1 - a| / |z - 1 + a| grows with the
+    frequency on the unit circle (its derivative in cos(theta) is -4 a^3 / ... < 0), so the
+    balanced disk margin 2 |z - 1 + a| / |z - 1 - a| is attained at the grid's highest
+    frequency, theta = 0.999 pi."""
+    import control
+
+    om = sampled_omega(dt)
+    z = np.exp(1j * om[-1] * dt)
+    expected = 2.0 * abs(z - 1.0 + a) / abs(z - 1.0 - a)
+    assert disk_margin(control.ss(1.0, 1.0, a, 0.0, dt), om) == pytest.approx(expected, rel=1e-9)
+    assert expected == pytest.approx(2.0 * (2.0 - a) / (2.0 + a), rel=1e-4)  # theta -> pi
+
+
 def test_controller_matrices_reproduce_the_step_functions():
     """The state-space controller used for the margins equals the running estimator's steps
     followed by u = -K x^ (one delay interval, an oscillator)."""
@@ -173,6 +188,47 @@ def test_zero_gain_reproduces_the_open_loop(small_ship):
 
 
 @pytest.mark.slow
+def test_motion_input_with_zero_gain_on_the_estimate_holds_the_station():
+    """Motion input (DP loop), N = 6: the estimator runs on noisy sensors and reads the DP
+    reference, but with K = 0 the command is zero, so the run is the open loop's (the DP
+    holding the station) to the last bit, and the reference it reads stays at the station."""
+    import copy
+
+    from tetherdyn.control.closed_loop import ShipLimits, controller_from_design, set_point
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.control.lqg import EstimatedMotion, design_lqg
+    from tetherdyn.control.performance import gust_scenario
+    from tetherdyn.model.build import build_model
+    from tetherdyn.scenarios.loader import load_scenario
+    from tetherdyn.solvers.simulate import simulate
+    from tetherdyn.solvers.steady import solve_steady
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 6, "base.ship.input": "motion",
+                                      "control.estimator.enabled": True})
+    sc = gust_scenario(sc, "in-plane", duration=120.0)
+    lm, design = design_for_scenario(sc)
+    zero = copy.deepcopy(design)
+    zero.K[:] = 0.0
+    if zero.integral is not None:
+        zero.integral.Ki[:] = 0.0
+    runs = {}
+    for label, lqg in (("estimated", True), ("open", False)):
+        model = build_model(sc)
+        steady = solve_steady(model)
+        x0, u0 = set_point(zero, model, steady)
+        law = design_lqg(lm, zero, model, sc.control.estimator, sc.control.interval) if lqg else None
+        ctl = controller_from_design(zero, model, ShipLimits.from_scenario(sc), sc.control.interval,
+                                     x0=x0, u0=u0, lqg=law, open_loop=not lqg)
+        assert isinstance(ctl, EstimatedMotion) == lqg
+        runs[label] = (simulate(sc, model=model, y0=steady.state, controller=ctl), ctl)
+    (est, ctl), (opened, _) = runs["estimated"], runs["open"]
+    np.testing.assert_array_equal(est.dataset["position"].values, opened.dataset["position"].values)
+    assert len(ctl.estimator.log["measured"]) == len(ctl.log["time"]) > 100
+    n_ref = ctl.estimator.lqg.n_reference
+    assert n_ref == 4 and np.abs(np.array(ctl.estimator.log["measured"])[:, -n_ref:]).max() == 0.0
+
+
+@pytest.mark.slow
 def test_output_feedback_keeps_the_full_state_reduction(small_ship):
     """Noisy (seeded), sampled, delayed sensors: the in-plane gust's altitude reduction stays
     within 80 % of the full-state loop's; the same seed repeats the run, another does not."""
@@ -193,6 +249,35 @@ def test_output_feedback_keeps_the_full_state_reduction(small_ship):
     assert np.abs(peaks["lqg"][1] - peaks["lqg seed 1"][1]).max() > 1e3  # N: the noise reaches the thrust
 
 
+@pytest.mark.slow
+def test_the_shipped_estimator_reaches_the_disk_margin_target():
+    """vhatb-ship, N = 10, the default sensors (five signals) and [control.estimator]: the gain
+    flown on the estimate (its own weights) and LTR give a disk margin of at least 1.3 at the
+    plant input of the sampled LQG loop, below its state-feedback target; the scenario's
+    full-state gain with the same filter (the estimator's weights off) stays below 1.3."""
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.control.lqg import design_lqg
+    from tetherdyn.model.build import build_model
+    from tetherdyn.scenarios.loader import load_scenario
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 10, "control.estimator.enabled": True})
+    lm, design = design_for_scenario(sc)
+    assert design.weights["ship_speed"] == 0.5 and design.weights["altitude"] == sc.control.weights.altitude
+    plant = SampledPlant.from_linear_model(lm, sc.control.interval)
+    om = sampled_omega(sc.control.interval, 600)
+    lqg = design_lqg(lm, design, build_model(sc), sc.control.estimator, sc.control.interval, plant=plant)
+    assert len(lqg.sensors.names) <= 6 and lqg.delay == 1
+    target = disk_margin(state_feedback_loop(plant.Phi, plant.Gamma_u, design, sc.control.interval), om)
+    alpha = disk_margin(lqg_loop(lqg), om)
+    assert 1.3 <= alpha < target
+    plain = sc.model_copy(deep=True)
+    plain.control.estimator.weights = type(sc.control.estimator.weights)()
+    _, nominal = design_for_scenario(plain, linear_model=lm)
+    assert nominal.weights["ship_speed"] == sc.control.weights.ship_speed
+    lqg0 = design_lqg(lm, nominal, build_model(sc), sc.control.estimator, sc.control.interval, plant=plant)
+    assert disk_margin(lqg_loop(lqg0), om) < 1.3
+
+
 def test_cli_refuses_bad_variant_options(capsys):
     """Bad sensors or variant values: exit 2 before any computing, naming key, value and allowed."""
     from tetherdyn.cli import main
@@ -202,6 +287,8 @@ def test_cli_refuses_bad_variant_options(capsys):
     assert "control.estimator.use[1] = 'gps'" in err and "'base_tension'" in err and "Traceback" not in err
     assert main(["control", "vhatb-ship", "--sensors", "ship_position"]) == 2
     assert "needs --lqg" in capsys.readouterr().err
+    assert main(["control", "vhatb-ship", "--feedback", "output"]) == 2
+    assert "--feedback output needs --compare-inputs" in capsys.readouterr().err
     assert main(["control", "vhatb-ship", "--set", "control.integral.anti_windup=clamp"]) == 2
     err = capsys.readouterr().err
     assert "control.integral.anti_windup = 'clamp'" in err and "'back-calculation'" in err
