@@ -145,10 +145,10 @@ def test_verdict_fails_on_strength():
 
 
 # --------------------------------------------------------------------------- settling
-def _ship_run(ship_x, altitude_dev, nt=401):
+def _ship_run(ship_x, altitude_dev, nt=401, duration=400.0, thrust=3.0e6):
     from tetherdyn.io import build_dataset
 
-    t = np.linspace(0.0, 400.0, nt)
+    t = np.linspace(0.0, duration, nt)
     n = 3
     pos = np.zeros((nt, n, 3))
     pos[:, :, 2] = np.linspace(0.0, 2.0e4, n)
@@ -161,7 +161,7 @@ def _ship_run(ship_x, altitude_dev, nt=401):
                          base_force=np.zeros((nt, 3)), wind=np.zeros((nt, n, 3)),
                          balloon_position=pos[:, -1], scenario_name="s", scenario_toml="",
                          solver_stats={}, package_version="0",
-                         extra_vars={"thrust": (("time", "xyz"), np.tile([3.0e6, 0.0, 0.0], (nt, 1)),
+                         extra_vars={"thrust": (("time", "xyz"), np.tile([thrust, 0.0, 0.0], (nt, 1)),
                                                 {"units": "N"})})
 
 
@@ -184,6 +184,50 @@ def test_settling_flags_a_ship_still_drifting_and_a_growing_response():
     assert m["ship_thrust_fraction"] == pytest.approx(1.0)
     assert m["ship_saturated_fraction"] == pytest.approx(1.0)
     assert m["ship_speed_fraction"] == pytest.approx(0.0)
+
+
+def _step(ship_x=None, altitude_dev=None, thrust=1.0e6):
+    """A 2 h response to a held wind step (synthetic): by default the ship is pushed 500 m
+    downwind and brought back to a station 20 m from the start, and the balloon sinks to a
+    new altitude 50 m lower through a decaying oscillation."""
+    ship_x = ship_x or (lambda t: 20 + 480 * (t / 300) * np.exp(1 - t / 300) - 20 * np.exp(-t / 300))
+    altitude_dev = altitude_dev or (lambda t: -50 * (1 - np.exp(-t / 300))
+                                    + 5 * np.exp(-t / 400) * np.sin(t / 60))
+    return _ship_run(ship_x, altitude_dev, nt=7201, duration=7200.0, thrust=thrust)
+
+
+def test_a_held_step_that_settled_at_a_new_constant_is_not_cut_short():
+    """The return-to-zero check would call the new altitude unsettled; the hold check does not."""
+    from tetherdyn.analysis.metrics import HOLD_FRACTION, critical_parameters, settling
+    from tetherdyn.scenarios.schema import Ship
+
+    ds = _step()
+    assert settling(ds)["cut_short"]  # the altitude stays at 100 % of its peak
+    m = critical_parameters(ds, Ship(), persistent=True)
+    assert not m["cut_short"], m["cut_short_reasons"]
+    assert m["hold_window_s"] == pytest.approx(1200.0)
+    assert m["hold_ship_level_m"] == pytest.approx(20.0, abs=0.01)
+    assert m["hold_altitude_level_m"] == pytest.approx(-50.0, abs=0.01)
+    assert m["hold_ship_allowed_m"] == pytest.approx(HOLD_FRACTION * m["ship_displacement_m"])
+    assert m["hold_ship_drift_m"] < 0.01 and m["hold_altitude_oscillation_m"] < 0.01
+    assert m["hold_thrust_fraction"] == pytest.approx(1.0e6 / Ship().max_thrust)
+
+
+@pytest.mark.parametrize("change, reason, measure, value", [
+    # the ship still sails downwind at 5 cm/s: 60 m in the last 20 min
+    ({"ship_x": lambda t: 0.05 * t}, "ship drifts 60 m in the last 20 min", "hold_ship_drift_m", 60.0),
+    # the balloon still bobs by 10 m about its new altitude
+    ({"altitude_dev": lambda t: -50 * (1 - np.exp(-t / 300)) + 10 * np.sin(2 * np.pi * t / 300)},
+     "altitude oscillates 10 m in the last 20 min", "hold_altitude_oscillation_m", 10.0),
+    ({"thrust": 3.0e6}, "thrust at its limit in the last 20 min", "hold_thrust_fraction", 1.0)])
+def test_a_held_step_still_drifting_oscillating_or_saturated_is_cut_short(change, reason, measure, value):
+    from tetherdyn.analysis.metrics import critical_parameters
+    from tetherdyn.scenarios.schema import Ship
+
+    m = critical_parameters(_step(**change), Ship(), persistent=True)
+    assert m["cut_short"] and len(m["cut_short_reasons"]) == 1, m["cut_short_reasons"]
+    assert m["cut_short_reasons"][0].startswith(reason), m["cut_short_reasons"]
+    assert m[measure] == pytest.approx(value, rel=0.01)
 
 
 # --------------------------------------------------------------------------- modes tables
@@ -320,17 +364,24 @@ def test_build_report_from_a_synthetic_study(tmp_path):
 
 
 def test_long_run_sentence_comes_from_the_step_record():
-    """The verdict's long-run line reads the closed-loop step run: its length, whether it
-    settled (and why not), its peaks."""
+    """The verdict's long-run line reads the closed-loop step run: its length, whether it holds
+    a new constant (and why not), the measures against their allowed sizes, its peaks."""
+    from tetherdyn.analysis.metrics import critical_parameters
+    from tetherdyn.scenarios.schema import Ship
     from tetherdyn.study.content import _long_run
 
-    record = {"shape": "step", "loop": "closed", "status": "completed", "case": "vhatb-step",
-              "title": "step of the whole profile", "sim_duration_s": 7200.0,
-              "ship_displacement_m": 537.2, "altitude_deviation_m": 82.04, "cut_short": False}
-    line = _long_run({"runs": [record]})
-    assert "7200 s" in line and "settled" in line and "537 m" in line and "82.0 m" in line
-    drifting = dict(record, cut_short=True, cut_short_reasons=["ship still moving at 0.3 m/s"],
-                    sim_duration_s=1020.0)
-    line = _long_run({"runs": [drifting]})
-    assert "NOT settled (ship still moving at 0.3 m/s)" in line and "1020 s" in line
-    assert "no closed-loop run" in _long_run({"runs": [dict(record, loop="open")]})
+    head = {"shape": "step", "loop": "closed", "status": "completed", "case": "vhatb-step",
+            "title": "step of the whole profile", "sim_duration_s": 7200.0}
+    m = critical_parameters(_step(), Ship(), persistent=True)
+    line = _long_run({"runs": [{**head, **m}]})
+    assert "run for 7200 s: settled at a new constant: over the last 20 min" in line, line
+    assert "the ship holds a station 20 m from the start" in line
+    assert (f"each allowed {m['hold_ship_allowed_m']:.2g} m = 5 % of its "
+            f"{m['ship_displacement_m']:.3g} m peak") in line
+    assert "the balloon an altitude 50 m below the start" in line
+    assert f"5 % of its {m['altitude_deviation_m']:.3g} m peak" in line
+    assert "the thrust stays at most 33 % of its limit (allowed: below 100 %)." in line
+    drifting = critical_parameters(_step(ship_x=lambda t: 0.05 * t), Ship(), persistent=True)
+    line = _long_run({"runs": [{**head, **drifting}]})
+    assert "NOT settled (ship drifts 60 m in the last 20 min (allowed 18 m, 5 % of its 360 m peak))" in line
+    assert "no closed-loop run" in _long_run({"runs": [dict(head, loop="open")]})

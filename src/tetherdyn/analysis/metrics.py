@@ -12,6 +12,14 @@ window), the ship must not be moving away (its distance from the start grew by l
 10 % of the peak, or it moves slower than 2.5 % of its speed limit), and each critical
 parameter's |deviation| must stay below half of its peak. A run that fails either was cut
 short: its peak is not the case's peak.
+
+A persistent disturbance (a step of the wind) has no return to zero: its response must instead
+hold a new constant (:func:`holding`). Over the last HOLD_WINDOW = 20 min of the run (at most the
+end window), the ship's horizontal displacement and the balloon's altitude deviation from t = 0
+are described by the line through the mean values of the window's two halves; the line's change
+over the window (drift) and the largest distance from it (oscillation) must each stay within
+HOLD_FRACTION = 5 % of the quantity's peak over the run (the 5 % settling band of a step
+response), and no thrust axis may reach its limit.
 """
 from __future__ import annotations
 
@@ -24,12 +32,15 @@ END_WINDOW = 0.25  # fraction of the run at its end in which settling is judged
 UNSETTLED_FRACTION = 0.5  # |deviation| in the end window / peak above which it has not settled
 DRIFT_GROWTH = 0.1  # growth of the ship's distance in the end window / peak distance
 DRIFT_SPEED = 0.025  # mean speed in the end window / speed limit
+HOLD_WINDOW = 1200.0  # s, end window in which a persistent disturbance's response must hold
+HOLD_FRACTION = 0.05  # allowed drift and oscillation in the hold window / the quantity's peak
 SATURATED = 1.0 - 1e-6  # |thrust| / limit at or above which an axis counts as saturated
 
 
-def critical_parameters(ds, ship=None) -> dict:
+def critical_parameters(ds, ship=None, persistent: bool = False) -> dict:
     """Critical parameters, ship effort and settling of one results dataset (see module doc);
-    ``ship`` (the scenario's :class:`~tetherdyn.scenarios.schema.Ship`) adds the limits."""
+    ``ship`` (the scenario's :class:`~tetherdyn.scenarios.schema.Ship`) adds the limits;
+    ``persistent``: the disturbance is held (a step), judged by :func:`holding`."""
     z = ds["balloon_altitude"].values
     s = ds["max_longitudinal_stress"].values
     t = ds["time"].values
@@ -53,7 +64,10 @@ def critical_parameters(ds, ship=None) -> dict:
         out["thrust_change_N"] = float(np.max(np.linalg.norm(f - f[0], axis=1)))
         out["thrust_peak_N"] = float(np.max(np.abs(f)))
     out.update(ship_effort(ds, ship) if ship is not None else {})
-    out.update(settling(ds, ship.max_speed if ship is not None else math.inf))
+    if persistent:
+        out.update(holding(ds, ship.max_thrust if ship is not None else math.inf))
+    else:
+        out.update(settling(ds, ship.max_speed if ship is not None else math.inf))
     return out
 
 
@@ -105,6 +119,62 @@ def settling(ds, max_speed: float = math.inf) -> dict:
             and out["ship_end_speed_m_s"] > DRIFT_SPEED * max_speed):
         reasons.append(f"ship still moving away at {out['ship_end_speed_m_s']:.2f} m/s "
                        f"({growth:.0f} m in the last {100 * END_WINDOW:.0f} % of the run)")
+    out["cut_short"] = bool(reasons)
+    out["cut_short_reasons"] = reasons
+    return out
+
+
+def _trend(t: np.ndarray, x: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """(drift, oscillation, level) of samples ``x`` [m] (rows: times ``t`` [s]; columns: the
+    components of a vector) about the line through the centroids of the two halves of ``t``
+    (a least-squares line would take part of an oscillation for drift): the line's change over
+    ``t`` and the largest distance from it (norms over the components), and its value at the
+    end (a vector)."""
+    x = x.reshape(t.size, -1)
+    half = t < 0.5 * (t[0] + t[-1])
+    t1, t2 = np.mean(t[half]), np.mean(t[~half])
+    m1, m2 = np.mean(x[half], axis=0), np.mean(x[~half], axis=0)
+    slope = (m2 - m1) / (t2 - t1)
+    residual = x - (m2 + np.outer(t - t2, slope))
+    return (float(np.linalg.norm(slope) * (t[-1] - t[0])),
+            float(np.max(np.linalg.norm(residual, axis=1))), m2 + slope * (t[-1] - t2))
+
+
+def holding(ds, max_thrust: float = math.inf) -> dict:
+    """Whether the response to a persistent disturbance holds a new constant (see module doc):
+    the hold window [s]; for the ship (``hold_ship_*``, horizontal displacement) and the altitude
+    (``hold_altitude_*``, deviation from t = 0) the drift and oscillation in it, their allowed
+    size (HOLD_FRACTION of the peak) and the level held [m] (the altitude's signed); the largest
+    thrust per axis there / ``max_thrust``; the ship's mean speed there; ``cut_short`` and its
+    reasons."""
+    t = ds["time"].values
+    window = min(HOLD_WINDOW, END_WINDOW * float(t[-1] - t[0]))
+    sel = t >= t[-1] - window
+    if np.count_nonzero(sel) < 3:
+        sel[-3:] = True
+    ship = ds["position"].values[:, 0, :2]
+    z = ds["balloon_altitude"].values
+    series = {"ship": ship - ship[0], "altitude": z - z[0]}
+    out, reasons = {"hold_window_s": float(t[-1] - t[sel][0])}, []
+    for name, x in series.items():
+        peak = float(np.max(np.linalg.norm(x.reshape(t.size, -1), axis=1)))
+        drift, osc, level = _trend(t[sel], x[sel])
+        allowed = HOLD_FRACTION * peak
+        out.update({f"hold_{name}_drift_m": drift, f"hold_{name}_oscillation_m": osc,
+                    f"hold_{name}_allowed_m": allowed, f"hold_{name}_peak_m": peak,
+                    f"hold_{name}_level_m": float(np.linalg.norm(level) if name == "ship" else level[0])})
+        for what, value in (("drifts", drift), ("oscillates", osc)):
+            if value > allowed:
+                reasons.append(f"{name} {what} {value:.3g} m in the last "
+                               f"{out['hold_window_s'] / 60:.0f} min (allowed {allowed:.3g} m, "
+                               f"{100 * HOLD_FRACTION:g} % of its {peak:.3g} m peak)")
+    speed = np.linalg.norm(ds["velocity"].values[sel, 0, :2], axis=1)
+    out["ship_end_speed_m_s"] = float(np.mean(speed))
+    if "thrust" in ds:
+        frac = float(np.max(np.abs(ds["thrust"].values[sel, :2]))) / max_thrust
+        out["hold_thrust_fraction"] = frac
+        if frac >= SATURATED:
+            reasons.append(f"thrust at its limit in the last {out['hold_window_s'] / 60:.0f} min")
     out["cut_short"] = bool(reasons)
     out["cut_short_reasons"] = reasons
     return out

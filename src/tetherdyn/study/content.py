@@ -103,6 +103,11 @@ def weights_sentence(f: dict) -> str:
 
 
 # --------------------------------------------------------------------------- verdict
+def _duration(row: dict) -> str:
+    """A case's disturbance duration in words: a gust's length, or the step's rise time."""
+    return f"{row['gust_duration_s']:g} s {'rise' if row.get('shape') == 'step' else 'gust'}"
+
+
 def _completed(rows):
     return [r for r in rows if r["status"] == "completed"]
 
@@ -121,6 +126,7 @@ def strength_check(study: dict) -> dict:
         g = governing(prof["longitudinal_Pa"], prof["hoop_Pa"], allow,
                       worst[f"{loop}_stress_increase_Pa"])
         out[loop] = {**g, "case": worst["title"], "gust_duration_s": worst["gust_duration_s"],
+                     "shape": worst.get("shape"),
                      "increase_Pa": worst[f"{loop}_stress_increase_Pa"],
                      "altitude_m": float(prof["altitude_m"][g["index"]])}
     return out
@@ -175,7 +181,7 @@ def _checks(study: dict) -> list[tuple[bool, str]]:
         if loop in st:
             g = st[loop]
             checks.append((g["strength_ratio"] >= req,
-                           f"{loop}-loop worst gust ({g['case']}, {g['gust_duration_s']:g} s, "
+                           f"{loop}-loop worst gust ({g['case']}, {_duration(g)}, "
                            f"+{g['increase_Pa'] * MPA:.2f} MPa): strength ratio "
                            f"{g['strength_ratio']:.2f} >= {req:g}"))
     rows = study["cases"]
@@ -222,14 +228,14 @@ def summary_lines(study: dict) -> list[str]:
     lines += [f"  {'ok  ' if c else 'FAIL'} {text}" for c, text in checks]
     g = st.get("open")
     if g:
-        lines.append(f"Governing case (strength): {g['case']}, {g['gust_duration_s']:g} s gust, "
+        lines.append(f"Governing case (strength): {g['case']}, {_duration(g)}, "
                      f"strength ratio {g['strength_ratio']:.2f} against {st['required']:g} "
                      f"required, at {g['altitude_m'] / 1e3:.1f} km")
     ok = _completed(study["cases"])
     if ok:
         a = max(ok, key=lambda r: r["open_altitude_deviation_m"])
         lines.append(f"Largest altitude deviation (open loop): {a['open_altitude_deviation_m']:.1f} m "
-                     f"in {a['title']}, {a['gust_duration_s']:g} s")
+                     f"in {a['title']}, {_duration(a)}")
     closed = [r for r in effort_rows(study) if r["loop"] == "closed" and "ship_thrust_fraction" in r]
     if closed:
         h = max(closed, key=lambda r: r["ship_thrust_fraction"])
@@ -335,19 +341,31 @@ def _figures(study: dict, outdir: Path) -> dict:
 
 # --------------------------------------------------------------------------- report
 def _long_run(study: dict) -> str:
-    """The closed-loop step case (a persistent wind change, run for cases.LONG_RUN s): settled
-    or not, from its own record."""
+    """The closed-loop step case (a persistent wind change, run for cases.LONG_RUN s): whether
+    it holds a new constant (tetherdyn.analysis.metrics.holding), with the measures against
+    their allowed sizes, from its own record."""
     step = [r for r in study["runs"] if r.get("shape") == "step" and r["loop"] == "closed"
             and r["status"] == "completed"]
     if not step:
         return "no closed-loop run of the step case completed."
     r = step[0]
-    state = ("settled: at its end the ship holds station and the balloon stays at its new altitude"
-             if not r.get("cut_short") else "NOT settled (" + "; ".join(r["cut_short_reasons"]) + ")")
+    g = lambda k: r.get(k, math.nan)  # noqa: E731
+
+    def held(name: str) -> str:
+        return (f"drift {g(f'hold_{name}_drift_m'):.2g} m, oscillation {g(f'hold_{name}_oscillation_m'):.2g} m, "
+                f"each allowed {g(f'hold_{name}_allowed_m'):.2g} m = {100 * M.HOLD_FRACTION:g} % of its "
+                f"{g(f'hold_{name}_peak_m'):.3g} m peak")
+
+    z = g("hold_altitude_level_m")
+    thrust = (f"; the thrust stays at most {100 * r['hold_thrust_fraction']:.0f} % of its limit "
+              "(allowed: below 100 %)" if "hold_thrust_fraction" in r else "")
+    state = ("NOT settled (" + "; ".join(r["cut_short_reasons"]) + "): " if r.get("cut_short")
+             else "settled at a new constant: ")
     return (f"{r['title']} ({r['case']}), closed loop with the scenario's integral action, run for "
-            f"{r['sim_duration_s']:.0f} s: {state}; peak ship displacement "
-            f"{r.get('ship_displacement_m', math.nan):.0f} m, peak altitude deviation "
-            f"{r['altitude_deviation_m']:.1f} m.")
+            f"{r['sim_duration_s']:.0f} s: {state}over the last {g('hold_window_s') / 60:.0f} min the "
+            f"ship holds a station {g('hold_ship_level_m'):.3g} m from the start ({held('ship')}) and "
+            f"the balloon an altitude {abs(z):.3g} m {'below' if z < 0 else 'above'} the start "
+            f"({held('altitude')}){thrust}.")
 
 
 def _summary_blocks(study: dict) -> list:
@@ -604,7 +622,11 @@ def build_report(study: dict, outdir: Path) -> dict:
                 f"moving away (its distance grew by more than {100 * M.DRIFT_GROWTH:.0f} % of its "
                 f"peak at a mean speed above {100 * M.DRIFT_SPEED:g} % of its limit) or a critical "
                 f"parameter still reaches {100 * M.UNSETTLED_FRACTION:.0f} % of its peak "
-                "(tetherdyn.analysis.metrics.settling)."),
+                "(tetherdyn.analysis.metrics.settling). The step is held, so its runs must instead "
+                f"hold a new constant: over the last {M.HOLD_WINDOW / 60:.0f} min the drift and the "
+                "oscillation of the ship's displacement and of the altitude deviation each within "
+                f"{100 * M.HOLD_FRACTION:g} % of its peak, the thrust below its limit "
+                "(tetherdyn.analysis.metrics.holding)."),
           ("table", head, rows)]
     b.append(("h", 2, "Tether shapes and 3-D views"))
     for k, v in figs.items():

@@ -63,7 +63,8 @@ def execute(run: Run, outdir: str) -> dict:
         write_dataset(result.dataset, path)
         record["file"] = str(path)
         if result.dataset.sizes["time"] > 1:
-            record.update(critical_parameters(result.dataset, sc.base.ship))
+            record.update(critical_parameters(result.dataset, sc.base.ship,
+                                              persistent=run.case.shape == "step"))
     except Exception as exc:  # noqa: BLE001 - one failed case must not stop the study
         record.update(status="error", message=f"{type(exc).__name__}: {exc}",
                       traceback=traceback.format_exc(limit=3))

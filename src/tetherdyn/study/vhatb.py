@@ -135,7 +135,8 @@ def case_table(records: list[dict]) -> list[dict]:
         if loop != "open":
             continue
         closed = by.get((case, T, "closed"), {})
-        row = {"case": case, "title": r["title"], "plane": r["plane"], "gust_duration_s": T,
+        row = {"case": case, "title": r["title"], "plane": r["plane"], "shape": r.get("shape"),
+               "gust_duration_s": T,
                "status": r["status"], "closed_status": closed.get("status", "not run")}
         for k in CRITICAL:
             row[f"open_{k}"] = r.get(k, math.nan)
