@@ -1,7 +1,8 @@
 """The interactive 3-D view (`tetherdyn view`) and the report page, as a person sees them: the
 frame data, the command, and both pages rendered in headless Chromium (skipped where no
-browser exists): no console errors, a 3-D scene that is not blank, a scrubber and an
-exaggeration control that change the picture. Screenshots go to the test's tmp dir."""
+browser exists): no console errors, a 3-D scene that is not blank, a scrubber, an
+exaggeration and a horizontal-stretch control that change the picture. Screenshots go to the
+test's tmp dir."""
 from __future__ import annotations
 
 import io
@@ -98,6 +99,10 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     moved = plot.screenshot(path=str(tmp_path / "view_scrubbed.png"))
     assert page.text_content("#tetherdyn-view-label") == f"t = {ds['time'].values[30]:.0f} s"
     assert np.mean(np.abs(_pixels(moved) - _pixels(first))) > 0.05, "scrubbing changed nothing"
+    page.select_option("#tetherdyn-view-stretch", "5")  # the horizontal axes drawn 5 times longer
+    page.wait_for_timeout(800)
+    wide = plot.screenshot(path=str(tmp_path / "view_stretched.png"))
+    assert np.mean(np.abs(_pixels(wide) - _pixels(moved))) > 0.05, "the stretch changed nothing"
     page.click("#tetherdyn-view-play")
     page.wait_for_timeout(600)
     assert page.text_content("#tetherdyn-view-play") == "Pause"

@@ -85,23 +85,29 @@ def readable(ax, floor_x: float | None = None, floor_y: float | None = None) -> 
                 setter(mid - 0.5 * floor, mid + 0.5 * floor)
 
 
-def gust_windows(ds: xr.Dataset) -> list[tuple[float, float]]:
-    """(start, end) [s] of each gust of the run's scenario (from its stored TOML)."""
+def _gusts(ds: xr.Dataset) -> list[dict]:
+    """The gust tables of the run's scenario (from its stored TOML)."""
     import tomllib  # noqa: PLC0415 (only figures with gusts read the TOML)
 
     try:
-        gusts = tomllib.loads(ds.attrs.get("scenario_toml", "")).get("environment", {}).get("gusts", [])
+        return tomllib.loads(ds.attrs.get("scenario_toml", "")).get("environment", {}).get("gusts", [])
     except tomllib.TOMLDecodeError:
         return []
-    return [(float(g["start"]), float(g["start"]) + float(g["duration"])) for g in gusts
+
+
+def gust_windows(ds: xr.Dataset) -> list[tuple[float, float]]:
+    """(start, end) [s] of each gust of the run's scenario (from its stored TOML)."""
+    return [(float(g["start"]), float(g["start"]) + float(g["duration"])) for g in _gusts(ds)
             if "start" in g and "duration" in g]
 
 
 def shade_gusts(ax, ds: xr.Dataset) -> None:
     """Shade the gust windows on a time axis (the step's rise for a step)."""
+    gusts = _gusts(ds)
+    step = bool(gusts) and all(g.get("shape") == "step" for g in gusts)
+    label = "step rise (then held)" if step else "gust window"
     for k, (a, b) in enumerate(gust_windows(ds)):
-        ax.axvspan(a, b, color="0.85", alpha=0.6, lw=0, zorder=0,
-                   label="gust window" if k == 0 else None)
+        ax.axvspan(a, b, color="0.85", alpha=0.6, lw=0, zorder=0, label=label if k == 0 else None)
 
 
 def plot_series(ax, ds: xr.Dataset, lines: list[tuple[np.ndarray, str | None]], ylabel: str) -> None:

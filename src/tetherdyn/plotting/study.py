@@ -69,7 +69,7 @@ def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Pat
                     label=f"required {required_ratio:g} (creep rupture)")
         ax2.set_xlim(0.0, max(1.15 * float(np.max(ratio[np.isfinite(ratio)])), 1.2 * required_ratio))
         ax2.set_xlabel("strength ratio [-]")
-        ax2.legend(loc="lower right", fontsize="small")
+        ax2.legend(loc="best", fontsize="small")
         ax2.grid(alpha=0.3)
         for a in (ax, ax2):
             readable(a)
@@ -226,6 +226,12 @@ def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
         readable(axz)
         readable(adx, floor_x=floor)
         readable(ady, floor_x=floor)
+        for ax, k in ((adx, 0), (ady, 1)):
+            largest = float(np.max(np.abs(r[:, :, k] - r[0, :, k])))
+            if largest < floor:  # an in-plane case: say so rather than leave an empty panel
+                ax.text(0.5, 0.5, f"no {'xy'[k]} deflection\n(largest {largest:.1g} m,\nbelow the "
+                                  f"{floor:.1g} m tolerance)", transform=ax.transAxes,
+                        ha="center", va="center", color="0.3")
         ady.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.suptitle(title)
         return _save(fig, path)

@@ -9,7 +9,8 @@ one well-kept package that the Python side can inline, so the page is one file w
 ours beyond the frame update.
 
 Coordinates are shown at true scale (equal aspect) in km when the tether is longer than 5 km,
-with the deflection multiplied by the chosen factor (stated on the page).
+with the deflection multiplied by the chosen factor (stated on the page); the horizontal axes can
+be drawn longer (ticks still true) for a tall, narrow scene.
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from tetherdyn.io.results import read_dataset
 
 MAX_FRAMES = 240
 EXAGGERATIONS = (1, 10, 100, 1000)
+STRETCHES = (1, 2, 5, 10)  # horizontal axes drawn longer: a 20 km tether is a thin line at true scale
 DEFAULT_EXAGGERATION = 10  # metres of motion on a 20 km tether are invisible at true scale
 PLOT_HEIGHT_PX = 700
 
@@ -33,6 +35,7 @@ _TEMPLATE = """<div class="tetherdyn-view" id="{id}" style="font-family:sans-ser
  aria-label="time">
 <span id="{id}-label" style="min-width:7em"></span>
 <label>deflection x <select id="{id}-exag">{exag_options}</select></label>
+<label>horizontal axes x <select id="{id}-stretch">{stretch_options}</select></label>
 <label>colour <select id="{id}-colour"><option value="tension">tension</option>
 <option value="deflection">deflection</option></select></label>
 </div>
@@ -44,7 +47,8 @@ var D = {data};
 var plot = document.getElementById("{id}-plot"), slider = document.getElementById("{id}-time");
 var label = document.getElementById("{id}-label"), exag = document.getElementById("{id}-exag");
 var colour = document.getElementById("{id}-colour"), play = document.getElementById("{id}-play");
-var timer = null, n = D.r0.length, ZOOM = 1.3;  // equal aspect; the longest axis drawn at this size
+var stretch = document.getElementById("{id}-stretch");
+var timer = null, n = D.r0.length, ZOOM = 1.45;  // the longest axis drawn at this size
 function shape(k, f) {{
   var x = [], y = [], z = [];
   for (var i = 0; i < n; i++) {{
@@ -88,15 +92,18 @@ function draw() {{
       name: D.top_name, marker: {{size: 12, color: "#d62728"}}}},
     {{type: "scatter3d", mode: "markers", x: [s[0][0]], y: [s[1][0]], z: [s[2][0]],
       name: D.base_name, marker: {{size: 7, color: "#1f77b4", symbol: "square"}}}}];
-  var r = box[f], spans = r.map(function(a) {{ return a[1] - a[0]; }});
+  var h = +stretch.value, r = box[f];
+  var spans = r.map(function(a, i) {{ return (a[1] - a[0]) * (i < 2 ? h : 1); }});
   var big = Math.max.apply(null, spans) / ZOOM;
   var layout = {{uirevision: "keep", margin: {{l: 0, r: 0, t: 30, b: 0}},
     title: {{text: D.title, font: {{size: 15}}}}, legend: {{x: 0, y: 1}},
     scene: {{aspectmode: "manual",
       aspectratio: {{x: spans[0] / big, y: spans[1] / big, z: spans[2] / big}},
-      camera: {{eye: {{x: 1.5, y: -1.5, z: 0.4}}, projection: {{type: "orthographic"}}}},
-      xaxis: {{title: {{text: "x downwind [" + D.unit + "]"}}, range: r[0], exponentformat: "none"}},
-      yaxis: {{title: {{text: "y cross-wind [" + D.unit + "]"}}, range: r[1], exponentformat: "none"}},
+      camera: {{eye: {{x: 0.6, y: -1.7, z: 0.25}}, projection: {{type: "orthographic"}}}},
+      xaxis: {{title: {{text: "x downwind [" + D.unit + "]"}}, range: r[0], exponentformat: "none",
+               nticks: 4}},
+      yaxis: {{title: {{text: "y cross-wind [" + D.unit + "]"}}, range: r[1], exponentformat: "none",
+               nticks: 4}},
       zaxis: {{title: {{text: "z altitude [" + D.unit + "]"}}, range: r[2], exponentformat: "none"}}}}}};
   Plotly.react(plot, data, layout, {{responsive: true, displaylogo: false}});
   label.textContent = "t = " + D.t[k].toFixed(0) + " s";
@@ -109,6 +116,7 @@ function ensureBox() {{
 slider.addEventListener("input", draw);
 exag.addEventListener("change", function() {{ ensureBox(); draw(); }});
 colour.addEventListener("change", draw);
+stretch.addEventListener("change", draw);
 play.addEventListener("click", function() {{
   if (timer) {{ clearInterval(timer); timer = null; play.textContent = "Play"; return; }}
   play.textContent = "Pause";
@@ -152,12 +160,14 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     (default: the scenario's name)."""
     ds = source if hasattr(source, "data_vars") else read_dataset(source)
     data = view_data(ds, max_frames, title)
-    note = (f"Equal aspect (true scale) in {data['unit']}; the deflection from t = 0 is multiplied "
-            "by the chosen factor. Drag to rotate, scroll to zoom.")
+    note = (f"Equal aspect (true scale) in {data['unit']} unless 'horizontal axes' stretches x and y "
+            "(their ticks stay true); the deflection from t = 0 is multiplied by the chosen factor. "
+            "Drag to rotate, scroll to zoom.")
     options = "".join(f"<option value='{e}'{' selected' if e == DEFAULT_EXAGGERATION else ''}>{e}</option>"
                       for e in EXAGGERATIONS)
+    stretches = "".join(f"<option value='{e}'>{e}</option>" for e in STRETCHES)
     return _TEMPLATE.format(id=html.escape(element_id), last=len(data["t"]) - 1,
-                            exag_options=options, height=PLOT_HEIGHT_PX, note=note,
+                            exag_options=options, stretch_options=stretches, height=PLOT_HEIGHT_PX, note=note,
                             data=json.dumps(data, separators=(",", ":")).replace("</", "<\\/"))
 
 

@@ -315,6 +315,7 @@ def _figures(study: dict, outdir: Path) -> dict:
     if fr.get("status") == "ok":
         figs["bode"] = P.plot_frequency_responses(fr, figdir / "frequency_response.png")
     by_case: dict = {}
+    step = {r["case"] for r in study["runs"] if r.get("shape") == "step"}
     for r in study["runs"]:
         if r.get("file") and Path(r["file"]).exists() and r["loop"] in ("open", "closed"):
             runs = by_case.setdefault(r["case"], {}).setdefault((r["gust_duration_s"], r["title"]), {})
@@ -325,7 +326,8 @@ def _figures(study: dict, outdir: Path) -> dict:
         dsets = {loop: read_dataset(f) for loop, f in items[(T, title)].items()}
         limits = {k: s["facts"].get(k) for k in ("ship_max_thrust_N", "ship_max_speed_m_s")}
         figs[f"history:{case}"] = P.plot_time_histories(
-            dsets, f"{title}, gust duration {T:g} s", figdir / f"history_{case}.png", limits)
+            dsets, f"{title}, {'rise time' if case in step else 'gust duration'} {T:g} s",
+            figdir / f"history_{case}.png", limits)
         if case.endswith("-jet") or case == "vhatb-step":
             for loop, ds in dsets.items():
                 figs[f"shape:{case}:{loop}"] = P.plot_shapes(
@@ -385,9 +387,9 @@ def _steady_blocks(study: dict, figs: dict) -> list:
     st = strength_check(study)
     b = [("h", 2, "Steady state under the design wind"),
          ("table", ["quantity", "value"], [
-             ["balloon altitude [km]", s["balloon_altitude_m"] / 1e3],
+             ["balloon altitude [km]", f"{s['balloon_altitude_m'] / 1e3:.3f}"],
              ["downwind offset [km]", s["downwind_offset_m"] / 1e3],
-             ["still-air balloon altitude [km]", s["still_air_altitude_m"] / 1e3],
+             ["still-air balloon altitude [km]", f"{s['still_air_altitude_m'] / 1e3:.3f}"],
              ["blow-down angle of the base-balloon chord [deg]", s["blowdown_angle_chord_deg"]],
              ["blow-down angle at the balloon [deg]", s["blowdown_angle_top_deg"]],
              ["blow-down angle at the base [deg]", s["blowdown_angle_base_deg"]],
@@ -426,7 +428,7 @@ def _steady_blocks(study: dict, figs: dict) -> list:
         b += [("h", 3, f"Sensitivity to the {name}"),
               ("table", [name, "altitude [km]", "offset [km]", "blow-down at top [deg]",
                          "top tension [MN]", "max long. stress [MPa]", "min strength ratio"],
-               [[r["value"], r["balloon_altitude_m"] / 1e3, r["downwind_offset_m"] / 1e3,
+               [[r["value"], f"{r['balloon_altitude_m'] / 1e3:.3f}", r["downwind_offset_m"] / 1e3,
                  r["blowdown_angle_top_deg"], r["top_tension_N"] * MN,
                  r["max_longitudinal_stress_Pa"] * MPA, r["min_strength_ratio"]] for r in rows])]
     b.append(("img", figs["sensitivity"], "Steady state against the balloon and tether drag "
