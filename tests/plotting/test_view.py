@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import io
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -49,10 +50,14 @@ def test_view_command_writes_one_offline_page(tmp_path, capsys):
 def browser():
     sync_api = pytest.importorskip("playwright.sync_api",
                                    reason="playwright is not installed (pip install playwright)")
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        pytest.skip("no Chromium on this machine (apt-get install chromium) to render the pages")
     with sync_api.sync_playwright() as p:
+        # the system Chromium, else a browser that `playwright install chromium` downloaded
+        path = shutil.which("chromium") or shutil.which("chromium-browser")
+        if path is None and Path(p.chromium.executable_path).exists():
+            path = p.chromium.executable_path
+        if path is None:
+            pytest.skip("no Chromium on this machine to render the pages (apt-get install "
+                        "chromium, or playwright install chromium)")
         b = p.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
         yield b
         b.close()

@@ -39,7 +39,7 @@ def _frames(ds, max_frames: int):
     for k, i in enumerate(idx):
         fig, (ax, ad) = new_figure(2, name, f"t = {t[i]:.0f} s", height=6.0, ncols=True)
         ax.plot(r[i, :, 0] * f, r[i, :, 2] * f, "-", color="C0", lw=2)
-        ax.plot(r[i, -1, 0] * f, r[i, -1, 2] * f, "o", color="C3", ms=9)
+        ax.plot(r[i, -1, 0] * f, r[i, -1, 2] * f, "o", color="C3", ms=9, clip_on=False)
         ax.set_xlim(*xlim)
         ax.set_ylim(*zlim)
         ax.set_aspect("equal", adjustable="box")

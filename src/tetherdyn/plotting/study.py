@@ -231,7 +231,7 @@ def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:
             if largest < floor:  # an in-plane case: say so rather than leave an empty panel
                 ax.text(0.5, 0.5, f"no {'xy'[k]} deflection\n(largest {largest:.1g} m,\nbelow the "
                                   f"{floor:.1g} m tolerance)", transform=ax.transAxes,
-                        ha="center", va="center", color="0.3")
+                        ha="center", va="center", color="0.3", bbox={"fc": "white", "ec": "none"})
         ady.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.suptitle(title)
         return _save(fig, path)
