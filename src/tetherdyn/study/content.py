@@ -578,7 +578,7 @@ def build_report(study: dict, outdir: Path) -> dict:
     f = s["facts"]
     b: list = [("h", 2, "Summary"), *_summary_blocks(study),
                ("p", f"The system: {system_sentence(f)}. Mode: **{study['mode']}**, N = "
-                     f"{study['elements']} elements, {study['workers']} worker processes. Scenario: "
+                     f"{study['elements']} elements, {study['workers']} worker process(es). Scenario: "
                      f"built-in `{s['scenario']}` with "
                      f"{', '.join(f'{k} = {v}' for k, v in s['overrides'].items()) or 'no overrides'}. "
                      "The ship holds the steady state with its trim thrust; open loop: that thrust "
@@ -614,7 +614,8 @@ def build_report(study: dict, outdir: Path) -> dict:
     for k, v in figs.items():
         if k.startswith("history:"):
             b.append(("img", v, f"Time histories, open vs closed loop: {k.split(':')[1]} "
-                                "(gust window shaded, ship thrust against its limit)."))
+                                "(the gust window, or the step's rise, shaded; ship thrust against "
+                                "its limit)."))
     b += _turbulence_blocks(study, outdir, figs)
     head, rows = _effort_table(study)
     b += [("h", 2, "Ship effort against its limits"),
