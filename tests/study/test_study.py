@@ -249,6 +249,11 @@ def test_quick_study_tables_are_complete_and_finite(quick_study):
         assert row["stress_reduction_pct"] > 0, row
     step = [r for r in study["runs"] if r["case"] == "vhatb-step" and r["loop"] == "closed"]
     assert step and step[0]["sim_duration_s"] == cases.LONG_RUN, step
+    # with integral action the ship returns to its station and the balloon holds a new,
+    # lower altitude: the held step settles by the hold criterion, not by a return to zero
+    assert not step[0]["cut_short"], step[0]["cut_short_reasons"]
+    assert step[0]["hold_ship_level_m"] < step[0]["hold_ship_allowed_m"]
+    assert step[0]["hold_altitude_level_m"] < -0.5 * step[0]["altitude_deviation_m"]
     assert study["cost_study"]
     # the turbulence section: every seed completed in each loop, finite peaks and return
     # values that grow with the return period, and a fatigue damage
