@@ -1,11 +1,13 @@
 """The interactive 3-D view (`tetherdyn view`) and the report page, as a person sees them: the
 frame data, the command, and both pages rendered in headless Chromium (skipped where no
-browser exists): no console errors, a 3-D scene that is not blank, a scrubber and an
-exaggeration control that change the picture. Screenshots go to the test's tmp dir."""
+browser exists): no console errors, a 3-D scene that is not blank, a scrubber, an
+exaggeration and a horizontal-stretch control that change the picture. Screenshots go to the
+test's tmp dir."""
 from __future__ import annotations
 
 import io
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,10 +50,14 @@ def test_view_command_writes_one_offline_page(tmp_path, capsys):
 def browser():
     sync_api = pytest.importorskip("playwright.sync_api",
                                    reason="playwright is not installed (pip install playwright)")
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        pytest.skip("no Chromium on this machine (apt-get install chromium) to render the pages")
     with sync_api.sync_playwright() as p:
+        # the system Chromium, else a browser that `playwright install chromium` downloaded
+        path = shutil.which("chromium") or shutil.which("chromium-browser")
+        if path is None and Path(p.chromium.executable_path).exists():
+            path = p.chromium.executable_path
+        if path is None:
+            pytest.skip("no Chromium on this machine to render the pages (apt-get install "
+                        "chromium, or playwright install chromium)")
         b = p.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
         yield b
         b.close()
@@ -98,6 +104,10 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     moved = plot.screenshot(path=str(tmp_path / "view_scrubbed.png"))
     assert page.text_content("#tetherdyn-view-label") == f"t = {ds['time'].values[30]:.0f} s"
     assert np.mean(np.abs(_pixels(moved) - _pixels(first))) > 0.05, "scrubbing changed nothing"
+    page.select_option("#tetherdyn-view-stretch", "5")  # the horizontal axes drawn 5 times longer
+    page.wait_for_timeout(800)
+    wide = plot.screenshot(path=str(tmp_path / "view_stretched.png"))
+    assert np.mean(np.abs(_pixels(wide) - _pixels(moved))) > 0.05, "the stretch changed nothing"
     page.click("#tetherdyn-view-play")
     page.wait_for_timeout(600)
     assert page.text_content("#tetherdyn-view-play") == "Pause"

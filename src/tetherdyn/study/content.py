@@ -37,6 +37,7 @@ def _figures(study: dict, outdir: Path) -> dict:
     if fr.get("status") == "ok":
         figs["bode"] = P.plot_frequency_responses(fr, figdir / "frequency_response.png")
     by_case: dict = {}
+    step = {r["case"] for r in study["runs"] if r.get("shape") == "step"}
     for r in study["runs"]:
         if r.get("file") and Path(r["file"]).exists() and r["loop"] in ("open", "closed"):
             runs = by_case.setdefault(r["case"], {}).setdefault((r["gust_duration_s"], r["title"]), {})
@@ -47,7 +48,8 @@ def _figures(study: dict, outdir: Path) -> dict:
         dsets = {loop: read_dataset(f) for loop, f in items[(T, title)].items()}
         limits = {k: s["facts"].get(k) for k in ("ship_max_thrust_N", "ship_max_speed_m_s")}
         figs[f"history:{case}"] = P.plot_time_histories(
-            dsets, f"{title}, gust duration {T:g} s", figdir / f"history_{case}.png", limits)
+            dsets, f"{title}, {'rise time' if case in step else 'gust duration'} {T:g} s",
+            figdir / f"history_{case}.png", limits)
         if case.endswith("-jet") or case == "vhatb-step":
             for loop, ds in dsets.items():
                 figs[f"shape:{case}:{loop}"] = P.plot_shapes(
@@ -70,7 +72,7 @@ def build_report(study: dict, outdir: Path) -> dict:
     f = s["facts"]
     b: list = [("h", 2, "Summary"), *summary_blocks(study),
                ("p", f"The system: {system_sentence(f)}. Mode: **{study['mode']}**, N = "
-                     f"{study['elements']} elements, {study['workers']} worker processes. Scenario: "
+                     f"{study['elements']} elements, {study['workers']} worker process(es). Scenario: "
                      f"built-in `{s['scenario']}` with "
                      f"{', '.join(f'{k} = {v}' for k, v in s['overrides'].items()) or 'no overrides'}. "
                      "The ship holds the steady state with its trim thrust; open loop: that thrust "
@@ -106,7 +108,8 @@ def build_report(study: dict, outdir: Path) -> dict:
     for k, v in figs.items():
         if k.startswith("history:"):
             b.append(("img", v, f"Time histories, open vs closed loop: {k.split(':')[1]} "
-                                "(gust window shaded, ship thrust against its limit)."))
+                                "(the gust window, or the step's rise, shaded; ship thrust against "
+                                "its limit)."))
     b += turbulence_blocks(study, outdir, figs)
     head, rows = effort_table(study)
     b += [("h", 2, "Ship effort against its limits"),
@@ -116,7 +119,11 @@ def build_report(study: dict, outdir: Path) -> dict:
                 f"moving away (its distance grew by more than {100 * M.DRIFT_GROWTH:.0f} % of its "
                 f"peak at a mean speed above {100 * M.DRIFT_SPEED:g} % of its limit) or a critical "
                 f"parameter still reaches {100 * M.UNSETTLED_FRACTION:.0f} % of its peak "
-                "(tetherdyn.analysis.metrics.settling)."),
+                "(tetherdyn.analysis.metrics.settling). The step is held, so its runs must instead "
+                f"hold a new constant: over the last {M.HOLD_WINDOW / 60:.0f} min the drift and the "
+                "oscillation of the ship's displacement and of the altitude deviation each within "
+                f"{100 * M.HOLD_FRACTION:g} % of its peak, the thrust below its limit "
+                "(tetherdyn.analysis.metrics.holding)."),
           ("table", head, rows)]
     b.append(("h", 2, "Tether shapes and 3-D views"))
     for k, v in figs.items():

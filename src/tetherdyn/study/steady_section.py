@@ -25,6 +25,7 @@ def strength_check(study: dict) -> dict:
         g = governing(prof["longitudinal_Pa"], prof["hoop_Pa"], allow,
                       worst[f"{loop}_stress_increase_Pa"])
         out[loop] = {**g, "case": worst["title"], "gust_duration_s": worst["gust_duration_s"],
+                     "shape": worst.get("shape"),
                      "increase_Pa": worst[f"{loop}_stress_increase_Pa"],
                      "altitude_m": float(prof["altitude_m"][g["index"]])}
     return out
@@ -46,9 +47,9 @@ def steady_blocks(study: dict, figs: dict) -> list:
     st = strength_check(study)
     b = [("h", 2, "Steady state under the design wind"),
          ("table", ["quantity", "value"], [
-             ["balloon altitude [km]", s["balloon_altitude_m"] / 1e3],
+             ["balloon altitude [km]", f"{s['balloon_altitude_m'] / 1e3:.3f}"],
              ["downwind offset [km]", s["downwind_offset_m"] / 1e3],
-             ["still-air balloon altitude [km]", s["still_air_altitude_m"] / 1e3],
+             ["still-air balloon altitude [km]", f"{s['still_air_altitude_m'] / 1e3:.3f}"],
              ["blow-down angle of the base-balloon chord [deg]", s["blowdown_angle_chord_deg"]],
              ["blow-down angle at the balloon [deg]", s["blowdown_angle_top_deg"]],
              ["blow-down angle at the base [deg]", s["blowdown_angle_base_deg"]],
@@ -87,7 +88,7 @@ def steady_blocks(study: dict, figs: dict) -> list:
         b += [("h", 3, f"Sensitivity to the {name}"),
               ("table", [name, "altitude [km]", "offset [km]", "blow-down at top [deg]",
                          "top tension [MN]", "max long. stress [MPa]", "min strength ratio"],
-               [[r["value"], r["balloon_altitude_m"] / 1e3, r["downwind_offset_m"] / 1e3,
+               [[r["value"], f"{r['balloon_altitude_m'] / 1e3:.3f}", r["downwind_offset_m"] / 1e3,
                  r["blowdown_angle_top_deg"], r["top_tension_N"] * MN,
                  r["max_longitudinal_stress_Pa"] * MPA, r["min_strength_ratio"]] for r in rows])]
     b.append(("img", figs["sensitivity"], "Steady state against the balloon and tether drag "

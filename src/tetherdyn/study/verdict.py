@@ -5,9 +5,15 @@ from __future__ import annotations
 
 import math
 
+from tetherdyn.analysis import metrics as M
 from tetherdyn.study.facts import MN, MPA
 from tetherdyn.study.runs_section import effort_rows
 from tetherdyn.study.steady_section import strength_check
+
+
+def _duration(row: dict) -> str:
+    """A case's disturbance duration in words: a gust's length, or the step's rise time."""
+    return f"{row['gust_duration_s']:g} s {'rise' if row.get('shape') == 'step' else 'gust'}"
 
 
 def _completed(rows):
@@ -28,7 +34,7 @@ def _checks(study: dict) -> list[tuple[bool, str]]:
         if loop in st:
             g = st[loop]
             checks.append((g["strength_ratio"] >= req,
-                           f"{loop}-loop worst gust ({g['case']}, {g['gust_duration_s']:g} s, "
+                           f"{loop}-loop worst gust ({g['case']}, {_duration(g)}, "
                            f"+{g['increase_Pa'] * MPA:.2f} MPa): strength ratio "
                            f"{g['strength_ratio']:.2f} >= {req:g}"))
     rows = study["cases"]
@@ -75,14 +81,14 @@ def summary_lines(study: dict) -> list[str]:
     lines += [f"  {'ok  ' if c else 'FAIL'} {text}" for c, text in checks]
     g = st.get("open")
     if g:
-        lines.append(f"Governing case (strength): {g['case']}, {g['gust_duration_s']:g} s gust, "
+        lines.append(f"Governing case (strength): {g['case']}, {_duration(g)}, "
                      f"strength ratio {g['strength_ratio']:.2f} against {st['required']:g} "
                      f"required, at {g['altitude_m'] / 1e3:.1f} km")
     ok = _completed(study["cases"])
     if ok:
         a = max(ok, key=lambda r: r["open_altitude_deviation_m"])
         lines.append(f"Largest altitude deviation (open loop): {a['open_altitude_deviation_m']:.1f} m "
-                     f"in {a['title']}, {a['gust_duration_s']:g} s")
+                     f"in {a['title']}, {_duration(a)}")
     closed = [r for r in effort_rows(study) if r["loop"] == "closed" and "ship_thrust_fraction" in r]
     if closed:
         h = max(closed, key=lambda r: r["ship_thrust_fraction"])
@@ -92,19 +98,32 @@ def summary_lines(study: dict) -> list[str]:
 
 
 def _long_run(study: dict) -> str:
-    """The closed-loop step case (a persistent wind change, run for cases.LONG_RUN s): settled
-    or not, from its own record."""
+    """The closed-loop step case (a persistent wind change, run for cases.LONG_RUN s): whether
+    it holds a new constant (tetherdyn.analysis.metrics.holding), with the measures against
+    their allowed sizes, from its own record."""
     step = [r for r in study["runs"] if r.get("shape") == "step" and r["loop"] == "closed"
             and r["status"] == "completed"]
     if not step:
         return "no closed-loop run of the step case completed."
     r = step[0]
-    state = ("settled: at its end the ship holds station and the balloon stays at its new altitude"
-             if not r.get("cut_short") else "NOT settled (" + "; ".join(r["cut_short_reasons"]) + ")")
+    g = lambda k: r.get(k, math.nan)  # noqa: E731
+
+    def held(name: str) -> str:
+        return (f"drift {g(f'hold_{name}_drift_m'):.2g} m, "
+                f"oscillation {g(f'hold_{name}_oscillation_m'):.2g} m, "
+                f"each allowed {g(f'hold_{name}_allowed_m'):.2g} m = {100 * M.HOLD_FRACTION:g} % of its "
+                f"{g(f'hold_{name}_peak_m'):.3g} m peak")
+
+    z = g("hold_altitude_level_m")
+    thrust = (f"; the thrust stays at most {100 * r['hold_thrust_fraction']:.0f} % of its limit "
+              "(allowed: below 100 %)" if "hold_thrust_fraction" in r else "")
+    state = ("NOT settled (" + "; ".join(r["cut_short_reasons"]) + "): " if r.get("cut_short")
+             else "settled at a new constant: ")
     return (f"{r['title']} ({r['case']}), closed loop with the scenario's integral action, run for "
-            f"{r['sim_duration_s']:.0f} s: {state}; peak ship displacement "
-            f"{r.get('ship_displacement_m', math.nan):.0f} m, peak altitude deviation "
-            f"{r['altitude_deviation_m']:.1f} m.")
+            f"{r['sim_duration_s']:.0f} s: {state}over the last {g('hold_window_s') / 60:.0f} min the "
+            f"ship holds a station {g('hold_ship_level_m'):.3g} m from the start ({held('ship')}) and "
+            f"the balloon an altitude {abs(z):.3g} m {'below' if z < 0 else 'above'} the start "
+            f"({held('altitude')}){thrust}.")
 
 
 def summary_blocks(study: dict) -> list:
