@@ -223,3 +223,19 @@ def test_the_extractor_finds_blocks_and_markers(tmp_path):
     synopsis = Block(REPO / "page.md", 1, "text", "tetherdyn run SCENARIO [--duration S] [--colour C]\n", None)  # noqa: E501
     with pytest.raises(AssertionError, match="no option.*--colour"):
         _check_synopses(synopsis)
+
+
+# The project's design notes and fact sheets that live outside the repository, by name.
+OUTSIDE_NOTES = re.compile(r"DESIGN\.md|vhatb-facts|code-anchors|reviews/(?:architecture|newcomer)\.md")
+
+
+def test_nothing_cites_notes_outside_the_repository():
+    """Sources, built-in scenarios, tests and docs cite docs/ pages or published sources, not
+    the design notes or fact sheets a reader of the repository cannot open."""
+    files = [p for pattern in ("src/**/*.py", "src/**/*.toml", "tests/**/*.py", "benchmarks/*.py",
+                               "docs/**/*.md", "*.md")
+             for p in REPO.glob(pattern) if p.resolve() != Path(__file__).resolve()]
+    bad = sorted(f"{p.relative_to(REPO)}:{n}" for p in files
+                 for n, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+                 if OUTSIDE_NOTES.search(line))
+    assert not bad, "cites notes outside the repository:\n" + "\n".join(bad)

@@ -33,7 +33,7 @@ def test_against_ambiance_below_sea_level_and_to_80_km():
     np.testing.assert_allclose(atm.density(z), ref.density, rtol=2e-5)
 
 
-# vhatb-facts §3 point table, geometric altitude: z [km], T [K], p [Pa], rho [kg/m^3],
+# US Standard Atmosphere 1976 point table, geometric altitude: z [km], T [K], p [Pa], rho [kg/m^3],
 # as printed; each value must agree to half a unit in its last printed digit or to the
 # 5e-6 relative spread of the implementations the table was computed with.
 POINTS = [

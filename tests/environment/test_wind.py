@@ -15,7 +15,7 @@ from tetherdyn.environment import (
 from tetherdyn.model.environment import wind_field_of
 from tetherdyn.scenarios.schema.environment import Environment, Gust, PowerLawWind, TableWind, UniformWind
 
-# vhatb-facts §4 synthetic stand-in (km, m/s), extended to 30 km with 12 m/s.
+# the synthetic design-wind stand-in of the VHATB default set (km, m/s), extended to 30 km with 12 m/s.
 DESIGN_KM = np.array([0, 2, 6, 10, 12, 14, 16, 18, 20, 22, 25, 30], dtype=float)
 DESIGN_SPEED = np.array([10, 12, 25, 45, 50, 40, 25, 12, 5, 6, 10, 12], dtype=float)
 

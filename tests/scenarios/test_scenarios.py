@@ -123,7 +123,7 @@ def test_builtin_values_as_specified():
     assert chain.top.kind.value == "pinned" and chain.base.kind.value == "free"
 
     v = load_scenario("vhatb")
-    # below the ~21.4 km still-air limit of vhatb-facts §10; the exact value is the
+    # below the ~21.4 km still-air limit of the VHATB default set; the exact value is the
     # target-altitude solver's, checked in tests/solvers/test_steady.py
     assert 20000.0 < v.tether.length < 21400.0
     assert v.balloon.diameter == 315.0

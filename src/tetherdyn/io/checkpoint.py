@@ -3,7 +3,7 @@
 A checkpoint is a results file (status ``interrupted``: the samples so far, the scenario
 TOML) that also holds the native integrator's state as ``checkpoint_*`` variables and the
 ``checkpoint_time`` [s] and ``checkpoint_segment`` attributes, so that
-``simulate(..., resume=...)`` continues exactly where it was written (DESIGN.md §5). It is
+``simulate(..., resume=...)`` continues exactly where it was written (docs/model.md). It is
 written atomically (:func:`tetherdyn.io.results.write_dataset`) next to the run's output,
 as ``NAME.checkpoint.nc``; a failed run's partial result goes to ``NAME.failed.nc``.
 

@@ -1,6 +1,6 @@
 """One self-describing netCDF file per run, and atomic JSON summaries.
 
-Layout of a results dataset (DESIGN.md §2, §5; SI units throughout):
+Layout of a results dataset (SI units throughout):
 
 - coordinates ``time`` [s], ``node`` (0 = base .. N = top), ``element`` (1..N; element j
   joins nodes j-1 and j), ``xyz`` (``"x"`` along the mean wind, ``"y"`` cross-wind,

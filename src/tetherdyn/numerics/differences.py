@@ -3,8 +3,7 @@
 :class:`SparseDifferentiator`: columns that share no row are perturbed together (greedy
 colouring), so a banded tether Jacobian costs a few dozen function evaluations whatever N
 is. The step for variable i is ``rel_step * max(|x_i|, scale_i)``: one absolute step for
-positions of order 10^4 m and velocities of order 1 m/s would be badly scaled
-(code-anchors §2).
+positions of order 10^4 m and velocities of order 1 m/s would be badly scaled.
 
 :func:`acceleration_jacobian` -- the banded blocks d(acceleration)/dq, d(acceleration)/dq'
 of the extensible model by forward differences of :func:`tetherdyn.model.extensible.evaluate`,

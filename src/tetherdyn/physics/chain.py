@@ -1,6 +1,6 @@
 """Link tensions of the inextensible chain: constraint forces as Lagrange multipliers.
 
-In the DESIGN.md numbering (element j = 1..N joins nodes j-1 and j, d_j = r_j - r_{j-1},
+In the numbering of docs/chain-model.md (element j = 1..N joins nodes j-1 and j, d_j = r_j - r_{j-1},
 e_j = d_j / |d_j|; the arrays are 0-based, ``tension[j-1]`` is T_j): link j keeps its
 length l_j through C_j = (|d_j|^2 - l_j^2)/2 = 0, and its tension T_j pulls node j-1
 by +T_j e_j and node j by -T_j e_j. With W_i the inverse mass matrix of node i on its

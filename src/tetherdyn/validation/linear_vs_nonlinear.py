@@ -1,4 +1,4 @@
-"""Linear against nonlinear response to a small gust (DESIGN.md section 6, issue 6).
+"""Linear against nonlinear response to a small gust (docs/validation.md).
 
 A 6 m balloon on a 100 m line (10 elements, drag on both, fluid inertia on) in a uniform
 5 m/s wind of constant density is hit by a 1-cos gust along x over the whole height,
