@@ -21,7 +21,7 @@ LAYERS = (
     ("control", "analysis", "energy", "sweep"),
     ("plotting",),
     ("validation", "study"),
-    ("cli",),
+    ("cli", "__main__"),
 )
 RANK = {name: rank for rank, names in enumerate(LAYERS) for name in names}
 

@@ -100,9 +100,10 @@ def feedback_laws(sc, feedback: tuple[str, ...], interval: float) -> dict:
     and the control ``interval`` [s]:
     the full-state LQR of its weights, the output-feedback gain and filter of its
     ``[control.estimator]`` (enabled for the design) and the disk margin at the plant input
-    of the sampled loop each one flies (:mod:`tetherdyn.control.lqg`)."""
+    of the sampled loop each one flies (:func:`tetherdyn.control.margins.disk_margin`)."""
     from tetherdyn.control.design import design_for_scenario, linear_model_of  # noqa: PLC0415
-    from tetherdyn.control.lqg import design_lqg, disk_margin, lqg_loop, sampled_omega, state_feedback_loop  # noqa: PLC0415
+    from tetherdyn.control.lqg import design_lqg, lqg_loop, sampled_omega, state_feedback_loop  # noqa: PLC0415
+    from tetherdyn.control.margins import disk_margin  # noqa: PLC0415
     from tetherdyn.control.performance import SampledPlant  # noqa: PLC0415
     from tetherdyn.model.build import build_model  # noqa: PLC0415
 
