@@ -130,8 +130,8 @@ def test_verdict_is_safe_when_every_limit_holds():
 
 @pytest.mark.parametrize("change, words", [
     ({"ship_saturated_fraction": 0.3}, "saturated in 1 of 1 closed-loop runs (up to 30 %"),
-    ({"ship_speed_axis_m_s": 2.5}, "peak ship speed 2.5 m/s <= 2 m/s (125 %)"),
-    ({"ship_displacement_m": 800.0}, "peak ship displacement 800 m <= the 500 m allowance"),
+    ({"ship_speed_axis_m_s": 2.5}, "peak ship speed 2.5 m/s (limit 2 m/s: 125 %)"),
+    ({"ship_displacement_m": 800.0}, "peak ship displacement 800 m (the design's allowance: 500 m)"),
     ({"cut_short": True, "cut_short_reasons": ["ship still moving away at 1.79 m/s"]},
      "only look safe because they were cut short: vhatb-x-T60-closed (ship still moving away")])
 def test_verdict_fails_on_the_ship_or_a_run_cut_short(change, words):

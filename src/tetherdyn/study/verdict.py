@@ -25,10 +25,11 @@ def _checks(study: dict) -> list[tuple[bool, str]]:
     f = s["facts"]
     st = strength_check(study)
     req = st["required"]
-    checks = [(s["lift_margin"] > 1.0, f"lift margin {s['lift_margin']:.2f} > 1 (net lift / tether weight)"),
+    checks = [(s["lift_margin"] > 1.0,
+               f"lift margin {s['lift_margin']:.2f} (net lift / tether weight; required: above 1)"),
               (s["min_tension_N"] > 0.0, "tether in tension everywhere in the steady state"),
-              (st["steady"] >= req, f"steady strength ratio {st['steady']:.2f} >= {req:g} "
-                                    f"(Tsai-Hill, creep-rupture allowance) at "
+              (st["steady"] >= req, f"steady strength ratio {st['steady']:.2f} (required: at least {req:g}; "
+                                    f"Tsai-Hill, creep-rupture allowance) at "
                                     f"{s['min_strength_ratio_altitude_m'] / 1e3:.1f} km")]
     for loop in ("open", "closed"):
         if loop in st:
@@ -36,7 +37,7 @@ def _checks(study: dict) -> list[tuple[bool, str]]:
             checks.append((g["strength_ratio"] >= req,
                            f"{loop}-loop worst gust ({g['case']}, {_duration(g)}, "
                            f"+{g['increase_Pa'] * MPA:.2f} MPa): strength ratio "
-                           f"{g['strength_ratio']:.2f} >= {req:g}"))
+                           f"{g['strength_ratio']:.2f} (required: at least {req:g})"))
     rows = study["cases"]
     checks.append((len(_completed(rows)) == len(rows),
                    f"{len(_completed(rows))} of {len(rows)} open-loop cases completed"))
@@ -51,13 +52,13 @@ def _checks(study: dict) -> list[tuple[bool, str]]:
                                        ("ship_acceleration_axis_m_s2", "ship_max_acceleration_m_s2",
                                         "m/s2", "acceleration")):
             peak = max(r.get(key, 0.0) for r in closed)
-            checks.append((peak <= f[limit], f"peak ship {what} {peak:.3g} {unit} <= "
-                                             f"{f[limit]:g} {unit} ({100 * peak / f[limit]:.0f} %)"))
+            checks.append((peak <= f[limit], f"peak ship {what} {peak:.3g} {unit} (limit "
+                                             f"{f[limit]:g} {unit}: {100 * peak / f[limit]:.0f} %)"))
         if "weight_ship_displacement_m" in f:
             peak = max(r.get("ship_displacement_m", 0.0) for r in closed)
             allowance = f["weight_ship_displacement_m"]
-            checks.append((peak <= allowance, f"peak ship displacement {peak:.0f} m <= the "
-                                              f"{allowance:g} m allowance of the design"))
+            checks.append((peak <= allowance, f"peak ship displacement {peak:.0f} m (the "
+                                              f"design's allowance: {allowance:g} m)"))
     short = [r for r in study["runs"] if r.get("cut_short") and r["loop"] in ("open", "closed")]
     checks.append((not short, "every run settled before its end" if not short else
                    f"{len(short)} run(s) only look safe because they were cut short: "
