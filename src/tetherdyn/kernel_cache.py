@@ -6,7 +6,9 @@ after an edit or a ``git pull`` that changed, say, ``physics/balloon.py`` but no
 ``numerics/jacobian.py``, the cached Jacobian would still hold the old balloon terms: silently
 wrong derivatives. Keying the whole cache folder by the content of every module that defines
 kernels makes any such change start a fresh folder. Base folder: the user's
-``NUMBA_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/tetherdyn/numba`` (``~/.cache/...``).
+``NUMBA_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/tetherdyn/numba`` (``~/.cache/...``). The
+variable is then set to the keyed folder, which child processes inherit: a base that already
+is a keyed folder stands for its parent, so a child of a child finds the same kernels.
 
 Imports no numba: :mod:`tetherdyn` calls :func:`use_keyed_cache_dir` before any kernel is
 defined.
@@ -15,11 +17,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
 KERNEL_MARK = b"@njit"  # a module defining kernels
+KEYED = re.compile(r"tetherdyn-[0-9a-f]{16}")  # a folder named by :func:`cache_key`
 
 
 def kernel_sources(root: Path = PACKAGE) -> list[Path]:
@@ -41,7 +45,10 @@ def keyed_cache_dir(root: Path = PACKAGE) -> Path:
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
         "tetherdyn", "numba")
-    return Path(base) / f"tetherdyn-{cache_key(root)}"
+    base = Path(base)
+    if KEYED.fullmatch(base.name):  # inherited from a parent process (use_keyed_cache_dir)
+        base = base.parent
+    return base / f"tetherdyn-{cache_key(root)}"
 
 
 def use_keyed_cache_dir() -> None:

@@ -102,3 +102,24 @@ def test_the_package_points_numba_at_the_keyed_folder(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=_cold_env(tmp_path), timeout=120, check=True).stdout.split()
     assert out[0] == str(tmp_path / "numba-cache" / f"tetherdyn-{out[1]}")
+
+
+def test_a_child_process_finds_its_parents_kernels(tmp_path, monkeypatch):
+    """A process started from one that imported tetherdyn (a CLI subprocess, a worker)
+    inherits the keyed NUMBA_CACHE_DIR and must use that same folder, not a new one nested
+    in it (which would compile every kernel again); another checkout's key sits beside it."""
+    from tetherdyn.kernel_cache import cache_key, keyed_cache_dir
+
+    code = "import tetherdyn, os; print(os.environ['NUMBA_CACHE_DIR'])"
+    env = _cold_env(tmp_path)
+    parent = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            env=env, timeout=120, check=True).stdout.strip()
+    child = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env={**env, "NUMBA_CACHE_DIR": parent}, timeout=120,
+                           check=True).stdout.strip()
+    assert child == parent == str(tmp_path / "numba-cache" / f"tetherdyn-{cache_key()}")
+    other = tmp_path / "other" / "physics"
+    other.mkdir(parents=True)
+    (other / "drag.py").write_text("from numba import njit\n\n@njit\ndef f(u):\n    return u\n")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", parent)
+    assert keyed_cache_dir(other.parent) == tmp_path / "numba-cache" / f"tetherdyn-{cache_key(other.parent)}"
