@@ -2,8 +2,8 @@
 
 ``tetherdyn warm-up`` (run by ``make .venv``) integrates a few built-in scenarios for a
 simulated second and finds one set of modes, so that the native Radau IIA, the right-hand
-side, the analytic Jacobian, the steady state and the inextensible chain are in numba's
-cache before the first real command; see :mod:`tetherdyn.jit_cache`.
+side, the analytic Jacobian, the steady state, the ship base, continuous turbulence and
+the inextensible chain are in numba's cache before the first real command; see :mod:`tetherdyn.jit_cache`.
 """
 from __future__ import annotations
 
@@ -16,9 +16,10 @@ from tetherdyn.solvers.modes import modes
 from tetherdyn.solvers.simulate import simulate
 
 # (scenario, what it compiles): each integrated open loop for WARM_DURATION simulated seconds.
-WARM_RUNS = (("vhatb", "native Radau IIA, right-hand side, Jacobian, steady state"),
-             ("vhatb-ship", "ship base"),
-             ("hanging-chain-inextensible", "inextensible chain"))
+WARM_RUNS = (("vhatb", {}, "native Radau IIA, right-hand side, Jacobian, steady state"),
+             ("vhatb-ship", {}, "ship base"),
+             ("vhatb", {"environment.turbulence.seed": 1}, "turbulence generation and spline"),
+             ("hanging-chain-inextensible", {}, "inextensible chain"))
 WARM_DURATION = 1.0  # s simulated
 
 
@@ -35,10 +36,11 @@ def warm_up() -> WarmUp:
     """Run the warm-up paths once (their results are discarded)."""
     started, compiled = time.perf_counter(), compile_seconds()
     cold = cold_kernels((*RUN_KERNELS, *CHAIN_KERNELS))
-    for name, _ in WARM_RUNS:
-        scenario = load_scenario(name, {"simulation.duration": WARM_DURATION})
+    for name, changes, _ in WARM_RUNS:
+        changes = {**changes, "simulation.duration": WARM_DURATION}
+        scenario = load_scenario(name, changes)
         if scenario.control is not None:
-            scenario = load_scenario(name, {"simulation.duration": WARM_DURATION, "control.enabled": False})
+            scenario = load_scenario(name, {**changes, "control.enabled": False})
         simulate(scenario)
     modes(load_scenario("vhatb"))
     return WarmUp(time.perf_counter() - started, compile_seconds() - compiled, cold)

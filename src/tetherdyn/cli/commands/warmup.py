@@ -12,7 +12,7 @@ def cmd_warm_up(args: argparse.Namespace) -> int:
     from tetherdyn.jit_cache import COMPILE_ESTIMATE  # noqa: PLC0415 (start-up: imported when run)
     from tetherdyn.solvers.warmup import WARM_RUNS, warm_up  # noqa: PLC0415
 
-    what = ", ".join(w for _, w in WARM_RUNS)
+    what = ", ".join(w for _, _, w in WARM_RUNS)
     say(f"warm-up: compiling or loading the numba kernels ({what}, modes); "
         f"with an empty cache about {COMPILE_ESTIMATE}")
     done = warm_up()
