@@ -94,3 +94,51 @@ def test_shooting_needs_a_balloon_over_a_held_base():
     sc = tethered_balloon(balloon=None, top={"kind": "pinned", "position": [0.0, 0.0, 90.0]})
     with pytest.raises(ScenarioError, match="needs a balloon"):
         solve_cable(sc)
+
+
+def test_compiled_arrival_matches_scipy_and_stops_where_the_tension_turns():
+    """The bracketing shots' compiled Dormand-Prince 5(4) arrives where SciPy's DOP853 does
+    (tolerance 1e-13) on a smooth problem (constant air, uniform wind), its error following
+    the tolerance down from 1e-6 to 1e-11; and it stops where the tension turns against the
+    top's, as SciPy's event location does."""
+    from scipy import integrate
+
+    from tetherdyn.model.environment import atmosphere_of, wind_field_of
+    from tetherdyn.solvers.shooting import _arrival, _cable_derivative
+
+    sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 6.0}})
+    atm = atmosphere_of(sc.environment)
+    wind = wind_field_of(sc.environment, sc.source_dir).without_gusts()
+    args = (atm.params, wind.spec, wind.table)
+    length = 100.0
+    line = np.array([1.2, 0.01, 0.01, 7.9e-5, 1.0, 0.5, 9.81, 2e5])  # 50 N of line, EA 200 kN
+    y0 = np.array([0.0, 0.0, length, 20.0, 0.0, 200.0])
+    direction = y0[3:] / np.linalg.norm(y0[3:])
+    scale = np.r_[np.full(3, length), np.full(3, 1.0 + abs(y0[5]))]
+
+    def rhs(weights):
+        return lambda s, y: _cable_derivative(y, *args, weights)
+
+    ref = integrate.solve_ivp(rhs(line), (length, 0.0), y0, method="DOP853", rtol=1e-13,
+                              atol=1e-13 * scale).y[:, -1]
+    errors = []
+    for rtol in (1e-6, 1e-8, 1e-11):
+        slack, y, evaluations = _arrival(y0, length, *args, line, rtol, rtol * scale, direction, 0.0)
+        assert not slack and evaluations > 7
+        errors.append(np.max(np.abs(y - ref) / scale))
+        assert errors[-1] < 10 * rtol
+    assert errors[0] > errors[1] > errors[2]
+
+    heavy = line.copy()  # a line heavier than the balloon's pull: the tension turns over
+    heavy[5] = 4.0 * y0[5] / length
+    slack, y, _ = _arrival(y0, length, *args, heavy, 1e-8, 1e-8 * scale, direction, 0.0)
+    assert slack and y[3:] @ direction <= 0.0
+
+    def turn(s, y):
+        return y[3:] @ direction
+
+    turn.terminal = True
+    for weights, expect in ((heavy, 1), (line, 0)):
+        sol = integrate.solve_ivp(rhs(weights), (length, 0.0), y0, method="DOP853", rtol=1e-10,
+                                  atol=1e-10 * scale, events=turn)
+        assert sol.status == expect

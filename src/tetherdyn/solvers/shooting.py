@@ -17,7 +17,9 @@ without bending (its effect is confined to lengths sqrt(EI/T)).
 The wind and the air depend only on altitude, so the shape below a balloon at
 altitude z_top does not depend on where the balloon is horizontally: the base
 condition r(0) = r_base is one equation for z_top (solved by bracketing), and the
-horizontal offset follows.
+horizontal offset follows. The bracketing shots need only where the cable arrives, and
+run compiled (:func:`_arrival`, Dormand-Prince 5(4)); the final shot, whose shape is
+sampled, is SciPy's DOP853 with dense output.
 """
 from __future__ import annotations
 
@@ -37,6 +39,21 @@ from tetherdyn.scenarios.schema.ends import BaseKind, TopKind
 from tetherdyn.scenarios.schema.scenario import Scenario
 
 SLACK = 1e-9  # tension, relative to the balloon's pull, at which a hanging cable counts as slack
+
+ARRIVAL_TIGHTER = 1e-2  # the bracketing shots' tolerances, relative to the final DOP853 shot's
+# Dormand & Prince (1980) RK5(4)7FM, as in Hairer, Norsett & Wanner I, Table II.5.2: nodes,
+# stage coefficients, 5th-order weights (the last stage's row: first same as last) and the
+# error weights b - b_hat.
+_DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_DP_A = np.array([
+    [0, 0, 0, 0, 0, 0],
+    [1 / 5, 0, 0, 0, 0, 0],
+    [3 / 40, 9 / 40, 0, 0, 0, 0],
+    [44 / 45, -56 / 15, 32 / 9, 0, 0, 0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0],
+    [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]], dtype=np.float64)
+_DP_E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 
 
 @njit(cache=True)
@@ -63,6 +80,55 @@ def _cable_derivative(y, atm, wind_spec, wind_table, line):
     out[4] = -(qn * n1 + qt * t1)
     out[5] = -(qn * n2 + qt * t2 + (rho * area * g if buoyancy else 0.0) - w_net)
     return out
+
+
+@njit(cache=True)
+def _arrival(y0, length, atm, wind_spec, wind_table, line, rtol, atol, direction, slack_level):
+    """Where a shot from the balloon (``y0`` = [r, T] at s = ``length``) arrives at s = 0:
+    (False, y(0), evaluations), or (True, y, evaluations) where the cable first counts as
+    slack — tension along ``direction`` (the top's) not positive, or below ``slack_level``
+    [N] when that is positive. Adaptive Dormand-Prince 5(4), local error per component within
+    ``atol + rtol |y|`` (RMS), step factor 0.9 err^(-1/5) within [0.2, 10]."""
+    k = np.empty((7, 6))
+    y = y0.copy()
+    s = length
+    h = -0.01 * length
+    k[0] = _cable_derivative(y, atm, wind_spec, wind_table, line)
+    evaluations = 1
+    while s > 0.0:
+        if s + h < 0.0:
+            h = -s
+        for i in range(1, 7):
+            yi = y.copy()
+            for j in range(i):
+                yi += h * _DP_A[i, j] * k[j]
+            k[i] = _cable_derivative(yi, atm, wind_spec, wind_table, line)
+        evaluations += 6
+        y_new = y.copy()
+        for j in range(6):
+            y_new += h * _DP_A[6, j] * k[j]
+        err = 0.0
+        for m in range(6):
+            e = 0.0
+            for j in range(7):
+                e += _DP_E[j] * k[j, m]
+            scale = atol[m] + rtol * max(abs(y[m]), abs(y_new[m]))
+            err += (h * e / scale) ** 2
+        err = math.sqrt(err / 6.0)
+        factor = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.2))
+        if err <= 1.0:
+            s += h
+            y = y_new
+            k[0] = k[6]
+            pull = (math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5]) - slack_level
+                    if slack_level > 0.0 else
+                    y[3] * direction[0] + y[4] * direction[1] + y[5] * direction[2])
+            if pull <= 0.0:
+                return True, y, evaluations
+            if s <= 0.0:
+                break
+        h *= factor
+    return False, y, evaluations
 
 
 @dataclass
@@ -156,21 +222,37 @@ def solve_cable(scenario: Scenario, *, wind=None, rtol: float = 1e-10,
 
     slack.terminal = True
 
+    def tolerances(y0):
+        return rtol * np.r_[np.full(3, length), np.full(3, 1.0 + abs(y0[5]))]
+
     def shoot(z_top):
+        y0 = start(z_top)
+        if y0 is None:
+            return None
+        return integrate.solve_ivp(rhs, (length, 0.0), y0, method="DOP853", rtol=rtol,
+                                   atol=tolerances(y0), events=slack, dense_output=True)
+
+    def start(z_top):
+        """[r, T] at the balloon, or None where the balloon does not lift the line."""
         y0 = np.concatenate([[0.0, 0.0, z_top], balloon_force(z_top)])
-        if y0[5] <= 0.0:  # the balloon does not lift the line from there
+        if y0[5] <= 0.0:
             return None
         top_tension[0] = float(np.linalg.norm(y0[3:]))
         top_direction[:] = y0[3:] / top_tension[0]
-        return integrate.solve_ivp(rhs, (length, 0.0), y0, method="DOP853", rtol=rtol,
-                                   atol=rtol * np.r_[np.full(3, length), np.full(3, 1.0 + abs(y0[5]))],
-                                   events=slack, dense_output=True)
+        return y0
 
     def mismatch(z_top):
-        sol = shoot(z_top)
-        if sol is None or sol.status == 1:  # the balloon cannot hold the cable from there
+        y0 = start(z_top)
+        if y0 is None:
             return length
-        return sol.y[2, -1] - base[2]
+        slack_at, y_end, evaluations = _arrival(y0, length, atm.params, wind.spec, wind.table,
+                                                line, ARRIVAL_TIGHTER * rtol,
+                                                ARRIVAL_TIGHTER * tolerances(y0), top_direction,
+                                                SLACK * top_tension[0] if hanging else 0.0)
+        count[0] += evaluations
+        if slack_at:  # the balloon cannot hold the cable from there
+            return length
+        return y_end[2] - base[2]
 
     stretch_max = 1.0 + ((np.linalg.norm(balloon_force(base[2])) + w_net * length) / ea
                          if math.isfinite(ea) else 0.0)
