@@ -20,9 +20,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-import xarray as xr
 
-from tetherdyn.io.results import XYZ, write_dataset
 from tetherdyn.model.build import build_model
 from tetherdyn.solvers.linearize import linearize
 from tetherdyn.solvers.steady import as_scenario
@@ -68,6 +66,10 @@ class ModeSet:
 
     def to_dataset(self):
         """xarray Dataset (mode, node, xyz); complex shapes as real and imaginary parts."""
+        import xarray as xr  # noqa: PLC0415 (start-up: xarray only when a file is written)
+
+        from tetherdyn.io.results import XYZ  # noqa: PLC0415 (the same)
+
         k = len(self.labels)
         data = {
             "eigenvalue_real": (("mode",), self.eigenvalues.real, {"units": "1/s"}),
@@ -86,6 +88,8 @@ class ModeSet:
             "condition": self.condition, "warnings": "\n".join(self.warnings)})
 
     def save(self, path) -> Path:
+        from tetherdyn.io.results import write_dataset  # noqa: PLC0415 (start-up, as above)
+
         return write_dataset(self.to_dataset(), path)
 
 
