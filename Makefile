@@ -41,6 +41,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_turbulence.py
 	$(BIN)/python benchmarks/bench_startup.py
+	$(BIN)/python benchmarks/bench_silence.py
 
 # tetherdyn and MoorDyn side by side on the peer cases (benchmarks/peers.py, one table).
 # MoorDyn lives in its own .peers-venv, made here if missing; it is never a dependency of

@@ -169,7 +169,7 @@ def _install_fakes(monkeypatch, simulate):
     monkeypatch.setitem(sys.modules, "tetherdyn.solvers.simulate", sim_mod)
     monkeypatch.setitem(sys.modules, "tetherdyn.io.results", io_mod)
     # the fakes compile nothing: no compile notice, whatever the state of the numba cache
-    monkeypatch.setattr("tetherdyn.cli.commands.run.announce_compile", lambda kernels: None)
+    monkeypatch.setattr("tetherdyn.cli.commands.run.announce_compile", lambda kernels, tell=None: None)
     return written
 
 

@@ -11,8 +11,9 @@ PROG = "tetherdyn"
 
 
 def say(text: str) -> None:
-    """One line ``tetherdyn: text`` on stderr, flushed at once."""
-    print(f"{PROG}: {text}", file=sys.stderr, flush=True)
+    """One line ``tetherdyn: text`` on stderr, flushed at once; one write, so that lines from
+    a progress thread and the main thread never mix."""
+    print(f"{PROG}: {text}\n", end="", file=sys.stderr, flush=True)
 
 
 def warn(warnings: Iterable[str]) -> None:

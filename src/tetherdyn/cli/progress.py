@@ -7,12 +7,14 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from typing import Any, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
-from tetherdyn.cli.format import say
+from tetherdyn.cli.format import PROG, say
 
 BAR_INTERVAL = 0.5  # s between redraws of a bar
-HEARTBEAT = 2.0  # s of silence inside a phase after which it says it is still working
+# s of silence inside a phase after which it says it is still working: with the check every
+# BAR_INTERVAL s, a line at most every 2 s (issue 16), unless C code holds the interpreter
+HEARTBEAT = 1.5
 
 
 def _bar(total: float, desc: str, unit: str, bar_format: Optional[str] = None) -> Any:
@@ -22,18 +24,20 @@ def _bar(total: float, desc: str, unit: str, bar_format: Optional[str] = None) -
                 mininterval=BAR_INTERVAL, bar_format=bar_format)
 
 
-def announce_compile(kernels: Sequence[tuple[str, str]]) -> None:
-    """Say, before the work starts, that the ``kernels`` must be compiled first (an empty or
-    stale numba cache; :mod:`tetherdyn.jit_cache`); silent when they are cached."""
+def announce_compile(kernels: Sequence[tuple[str, str]], tell: Callable[[str], None] = say) -> None:
+    """Say (by ``tell``), before the work starts, that the ``kernels`` must be compiled first
+    (an empty or stale numba cache; :mod:`tetherdyn.jit_cache`); silent when they are cached."""
     from tetherdyn.jit_cache import compile_notice
 
     notice = compile_notice(kernels)
     if notice is not None:
-        say(notice)
+        tell(notice)
 
 
 class RunProgress:
-    """``callback(t, t_end)`` for ``simulate``: a tqdm bar in simulated seconds on stderr."""
+    """``callback(t, t_end)`` for ``simulate``: a tqdm bar in simulated seconds on stderr.
+    :meth:`start` draws it before the work (imports, steady start) and keeps its clock
+    ticking every :data:`BAR_INTERVAL` s while the integration has not reported yet."""
 
     FORMAT = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]"
 
@@ -41,18 +45,45 @@ class RunProgress:
         self.enabled = enabled
         self.label = label
         self.bar: Any = None
+        self._stop = threading.Event()
+        self._ticker: Optional[threading.Thread] = None
+
+    def start(self, t_end: float) -> None:
+        """Draw the bar at 0 of ``t_end`` s now, and redraw it until :meth:`close`."""
+        if not self.enabled or self.bar is not None:
+            return
+        self.bar = _bar(float(t_end), self.label, "s", self.FORMAT)
+        self._ticker = threading.Thread(target=self._tick, daemon=True)
+        self._ticker.start()
+
+    def say(self, text: str) -> None:
+        """A ``tetherdyn: text`` line on stderr above the bar (or alone, without one)."""
+        if self.bar is None:
+            say(text)
+        else:
+            self.bar.write(f"{PROG}: {text}", file=sys.stderr)
+
+    def _tick(self) -> None:
+        while not self._stop.wait(BAR_INTERVAL):
+            bar = self.bar
+            if bar is not None:
+                bar.refresh()
 
     def __call__(self, t: float, t_end: float) -> None:
         if not self.enabled:
             return
         if self.bar is None:
-            self.bar = _bar(float(t_end), self.label, "s", self.FORMAT)
+            self.start(t_end)
         self.bar.total = float(t_end)
         step = min(float(t), float(t_end)) - self.bar.n
         if step > 0:
             self.bar.update(step)
 
     def close(self) -> None:
+        self._stop.set()
+        if self._ticker is not None:
+            self._ticker.join()
+            self._ticker = None
         if self.bar is not None:
             self.bar.close()
             self.bar = None

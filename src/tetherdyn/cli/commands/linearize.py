@@ -11,6 +11,7 @@ from tetherdyn.cli.options import (
     load_from_args,
     output_path,
 )
+from tetherdyn.cli.progress import Phases, announce_compile
 from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError, SteadyStateError
 
@@ -29,22 +30,33 @@ def cmd_linearize(args: argparse.Namespace) -> int:
     scenario = load_from_args(args)
     out = check_output("--out", args.out or default_output(scenario.name, "_linear.nc"),
                        default=args.out is None)
+    with Phases() as phase:
+        phase("loading the model and solver")
+        return _linearize(args, scenario, out, phase)
+
+
+def _linearize(args: argparse.Namespace, scenario, out, phase: Phases) -> int:
+    """cmd_linearize once the input is checked (``--method both`` against the model first)."""
     import numpy as np
 
+    from tetherdyn.jit_cache import MODEL_KERNELS
     from tetherdyn.model.build import build_model
     from tetherdyn.solvers.linearize import compare, linearize
     from tetherdyn.solvers.steady import has_closed_form, solve_steady
 
     model = build_model(scenario)
-    steady = solve_steady(model)
-    if not steady.converged:
-        raise SteadyStateError(f"scenario {scenario.name!r}: no steady state to linearise about "
-                            f"({steady.message})")
     closed = has_closed_form(model)
     if args.method == "both" and not closed:
         raise ScenarioError(f"--method both: tether.model = {scenario.tether.model.value!r} has no "
                             "closed form; use --method numerical")
+    announce_compile(MODEL_KERNELS)
+    phase("steady state")
+    steady = solve_steady(model)
+    if not steady.converged:
+        raise SteadyStateError(f"scenario {scenario.name!r}: no steady state to linearise about "
+                               f"({steady.message})")
     method = "numerical" if args.method == "numerical" or not closed else "closed-form"
+    phase(f"linearisation ({method})")
     lm = linearize(model, method, steady=steady)
     doc = {"scenario": scenario.name, "method": lm.method, "states": lm.n_states,
            "dof": lm.n_dof, "inputs": lm.input_names, "outputs": lm.output_names,
@@ -53,6 +65,7 @@ def cmd_linearize(args: argparse.Namespace) -> int:
            "max_real_eigenvalue": float(np.max(np.linalg.eigvals(lm.A).real)),
            "route_time_s": lm.info["route_time_s"]}
     if args.method == "both":
+        phase("linearisation (numerical, for the comparison)")
         other = linearize(model, "numerical", steady=steady)
         doc["agreement"] = compare(other, lm)
         doc["numerical_route_time_s"] = other.info["route_time_s"]

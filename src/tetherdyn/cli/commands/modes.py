@@ -13,7 +13,7 @@ from tetherdyn.cli.options import (
     load_from_args,
     output_path,
 )
-from tetherdyn.cli.progress import announce_compile
+from tetherdyn.cli.progress import Phases, announce_compile
 from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
@@ -58,8 +58,6 @@ def cmd_modes(args: argparse.Namespace) -> int:
     if args.count < 1:
         raise ScenarioError(f"--count = {args.count}: must be at least 1")
     scenario = load_from_args(args)
-    from tetherdyn.solvers.modes import mode_tables, modes
-
     conditions = ("design", "still") if args.wind == "both" else (args.wind,)
     outs = {wind: check_output("--out", args.out.with_name(f"{args.out.stem}_{wind}{args.out.suffix or '.nc'}"))
             for wind in conditions} if args.out is not None else {}
@@ -67,12 +65,21 @@ def cmd_modes(args: argparse.Namespace) -> int:
     if args.plot is not None:
         plot_dir = check_output("--plot", Path(args.plot) if args.plot else default_output(scenario.name, "_modes"),
                                 folder=True, default=not args.plot)
+    with Phases() as phase:
+        phase("loading the model and solver")
+        return _modes(args, scenario, conditions, outs, plot_dir, phase)
+
+
+def _modes(args, scenario, conditions, outs: dict, plot_dir: Path | None, phase: Phases) -> int:
+    """cmd_modes once the input is checked."""
     from tetherdyn.jit_cache import MODEL_KERNELS
+    from tetherdyn.solvers.modes import mode_tables, modes
 
     announce_compile(MODEL_KERNELS)
     doc: dict = {"scenario": scenario.name}
     text = []
     for wind in conditions:
+        phase(f"steady state and modes, {'design wind' if wind == 'design' else 'still air'}")
         ms = modes(scenario, SEARCHED_PER_KIND * args.count, wind=wind)
         tables = mode_tables(ms, args.count)
         entry = {**dataclasses.asdict(tables), "warnings": ms.warnings}

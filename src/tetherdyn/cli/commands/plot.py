@@ -6,6 +6,7 @@ from pathlib import Path
 
 from tetherdyn.cli.format import print_json
 from tetherdyn.cli.options import about_option, check_output, output_path
+from tetherdyn.cli.progress import Phases
 from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
@@ -29,13 +30,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
     outdir = check_output("--out", args.out or source.with_name(source.stem + "_plots"), folder=True,
                           default=args.out is None)
 
-    from tetherdyn.plotting.run import plot_run, read_result, select_time_indices
+    with Phases() as phase:
+        phase(f"reading {source.name}")
+        from tetherdyn.plotting.run import plot_run, read_result, select_time_indices
 
-    ds = read_result(source)
-    if args.times is not None:
-        with about_option("--times"):
-            select_time_indices(ds["time"].values, args.times)
-    files = plot_run(ds, outdir, times=args.times, animate=args.animate)
+        ds = read_result(source)
+        if args.times is not None:
+            with about_option("--times"):
+                select_time_indices(ds["time"].values, args.times)
+        phase("figures" + (" and the animation" if args.animate else ""))
+        files = plot_run(ds, outdir, times=args.times, animate=args.animate)
     if args.json:
         print_json({"source": str(source), "outdir": str(outdir), "files": [str(f) for f in files]})
     else:

@@ -48,7 +48,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load_from_args(args)
     out: Path = check_output("--out", args.out or default_output(scenario.name, ".nc"),
                              default=args.out is None)
+    progress = RunProgress(enabled=not args.no_progress, label=scenario.name)
+    try:
+        return _run(args, scenario, out, progress)
+    finally:
+        progress.close()
 
+
+def _run(args: argparse.Namespace, scenario, out: Path, progress: RunProgress) -> int:
+    """cmd_run once the input is checked: the bar is drawn first, then the solver loaded."""
+    progress.start(scenario.simulation.duration)
     from tetherdyn.control.run_scenario import run
     from tetherdyn.io.checkpoint import checkpoint_path, failed_path, read_checkpoint
     from tetherdyn.io.results import write_dataset
@@ -56,11 +65,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     from tetherdyn.scenarios.loader import scenario_to_toml
     from tetherdyn.scenarios.schema.tether import TetherModel
 
-    announce_compile(CHAIN_KERNELS if scenario.tether.model is TetherModel.inextensible else RUN_KERNELS)
+    announce_compile(CHAIN_KERNELS if scenario.tether.model is TetherModel.inextensible else RUN_KERNELS,
+                     progress.say)
 
     checkpoint = checkpoint_path(out)
     resume = read_checkpoint(checkpoint, scenario_to_toml(scenario)) if args.resume else None
-    progress = RunProgress(enabled=not args.no_progress, label=scenario.name)
     start = time.perf_counter()
     failure: Optional[IntegrationError] = None
     try:

@@ -13,7 +13,7 @@ from tetherdyn.cli.options import (
     load_from_args,
     output_path,
 )
-from tetherdyn.cli.progress import announce_compile
+from tetherdyn.cli.progress import Phases, announce_compile
 from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
@@ -48,23 +48,31 @@ def cmd_steady(args: argparse.Namespace) -> int:
         plot_dir = check_output("--plot", Path(args.plot) if args.plot else
                                 default_output(scenario.name, "_steady_plots"), folder=True,
                                 default=not args.plot)
-    from tetherdyn.analysis.steady_report import initial_guess, length_for_altitude, steady_state
-    from tetherdyn.jit_cache import MODEL_KERNELS
-    from tetherdyn.model.build import build_model
-
-    announce_compile(MODEL_KERNELS)
-
     if args.max_iterations < 1:
         raise ScenarioError(f"--max-iterations = {args.max_iterations}: must be a positive integer")
     if args.target_altitude is not None and (args.initial is not None or args.max_iterations != MAX_ITERATIONS):  # noqa: E501
         raise ScenarioError("--initial and --max-iterations cannot be combined with "
                             "--target-altitude (the length search makes its own starts)")
+    with Phases() as phase:
+        phase("loading the model and solver")
+        return _steady(args, scenario, plot_dir, phase)
+
+
+def _steady(args: argparse.Namespace, scenario, plot_dir: Path | None, phase: Phases) -> int:
+    """cmd_steady once the input is checked."""
+    from tetherdyn.analysis.steady_report import initial_guess, length_for_altitude, steady_state
+    from tetherdyn.jit_cache import MODEL_KERNELS
+    from tetherdyn.model.build import build_model
+
+    announce_compile(MODEL_KERNELS)
     model = build_model(scenario)
     q0 = None
     if args.initial is not None:
         with about_option("--initial", args.initial):
             q0 = initial_guess(args.initial, model)
     doc: dict = {}
+    phase("steady state" if args.target_altitude is None else
+          f"tether length for a balloon at {args.target_altitude:g} m")
     if args.target_altitude is not None:
         with about_option("--target-altitude", f"{args.target_altitude:g}"):
             found = length_for_altitude(scenario, args.target_altitude)
@@ -79,6 +87,7 @@ def cmd_steady(args: argparse.Namespace) -> int:
     if args.convergence:
         from tetherdyn.analysis.cable import convergence_study
 
+        phase("convergence to the continuous cable")
         with about_option("--convergence"):
             doc["convergence"] = convergence_study(scenario).as_dict()
     if args.out is not None:
@@ -86,6 +95,7 @@ def cmd_steady(args: argparse.Namespace) -> int:
     if plot_dir is not None:
         from tetherdyn.plotting.linear import plot_steady
 
+        phase("figures")
         doc["plots"] = [str(f) for f in plot_steady(report, plot_dir)]
     if args.json:
         print_json(doc)

@@ -1,0 +1,58 @@
+"""Commands say what they are doing before the slow parts (issue 16 target 3): a run's bar is
+drawn before the solver loads and keeps its clock running, and steady, modes and linearize
+announce their phases on stderr, stdout unchanged."""
+from __future__ import annotations
+
+import json
+import re
+import time
+
+from tetherdyn.cli import main, progress
+
+
+def test_a_run_bar_is_drawn_at_start_and_redrawn_until_the_first_report(monkeypatch, capsys):
+    monkeypatch.setattr(progress, "BAR_INTERVAL", 0.05)
+    bar = progress.RunProgress(enabled=True, label="case")
+    bar.start(60.0)
+    time.sleep(0.5)
+    before = capsys.readouterr().err
+    bar(30.0, 60.0)
+    bar.close()
+    after = capsys.readouterr().err
+    assert before.count("case:   0%") >= 4  # redrawn while nothing was reported
+    assert "30.0/60.0 s" in after
+    time.sleep(0.2)
+    assert capsys.readouterr().err == ""  # no redraws once closed
+
+
+def test_no_bar_without_progress(capsys):
+    bar = progress.RunProgress(enabled=False, label="case")
+    bar.start(60.0)
+    bar(30.0, 60.0)
+    bar.say("a notice")
+    bar.close()
+    assert capsys.readouterr().err == "tetherdyn: a notice\n"
+
+
+def _phases(err: str) -> list[str]:
+    return [re.sub(r"^tetherdyn: \[\d\] | \(\d+\.\d s so far\)$", "", line)
+            for line in err.splitlines()
+            if re.match(r"tetherdyn: \[\d\] ", line) and "still working" not in line]
+
+
+def test_steady_modes_and_linearize_announce_their_phases(tmp_path, capsys):
+    assert main(["steady", "lab-balloon", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["converged"] is True
+    assert _phases(err) == ["loading the model and solver", "steady state"]
+
+    assert main(["modes", "lab-balloon", "--wind", "design", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert "design wind" in json.loads(out)
+    assert _phases(err) == ["loading the model and solver", "steady state and modes, design wind"]
+
+    assert main(["linearize", "lab-balloon", "--json", "--out", str(tmp_path / "lin.nc")]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["method"] == "closed-form"
+    assert _phases(err) == ["loading the model and solver", "steady state",
+                            "linearisation (closed-form)"]
