@@ -234,6 +234,7 @@ def test_integration_error_message():
 def test_registry_adds_a_command(monkeypatch, capsys):
     from tetherdyn.cli import registry
 
+    registry.load_command_modules()  # the real commands register in the real table first
     monkeypatch.setattr(registry, "COMMANDS", dict(registry.COMMANDS))
 
     @registry.command("hello", "say hello", lambda p: p.add_argument("--who", default="world"))
@@ -253,6 +254,7 @@ def test_command_modules_are_discovered(monkeypatch, tmp_path, capsys):
 
     from tetherdyn.cli import registry
 
+    registry.load_command_modules()  # the real commands register in the real table first
     (tmp_path / "greet.py").write_text(
         "from tetherdyn.cli.registry import command\n"
         "@command('greet', 'greet someone')\n"
@@ -430,6 +432,7 @@ def test_a_broken_command_module_fails_loudly(monkeypatch, tmp_path, capsys):
 
     from tetherdyn.cli import registry
 
+    registry.load_command_modules()  # the real commands register in the real table first
     (tmp_path / "broken.py").write_text("import tetherdyn.no_such_module\n", encoding="utf-8")
     package = types.ModuleType("tetherdyn.cli.commands")
     package.__path__ = [str(tmp_path)]
