@@ -1,6 +1,6 @@
 """``make bench`` (start-up part): each command as a whole process, warm, against the targets of
 issue 16 (``--help`` and ``scenarios`` <= 0.3 s; ``run vhatb --duration 10``, ``steady vhatb``
-and ``modes vhatb`` <= 1.0 s).
+and ``modes vhatb`` <= 1.0 s; ``control vhatb-ship --robustness`` <= 60 s, timed once).
 
 Each command runs ``--repeat`` times (default 5) in a fresh process, after one unmeasured run
 that warms the numba cache and the file cache; the table gives the median wall time and the
@@ -30,6 +30,11 @@ COMMANDS = [
      ["run", "vhatb", "--duration", "10", "--no-progress", "--out", "{tmp}/r.nc"], 1.0),
     ("steady vhatb", ["steady", "vhatb"], 1.0),
     ("modes vhatb", ["modes", "vhatb"], 1.0),
+]
+# the analysis commands, one run each: (label, arguments, target wall time [s])
+ANALYSES = [
+    ("control vhatb-ship", ["control", "vhatb-ship", "--out", "{tmp}/K.nc"], None),
+    ("control --robustness", ["control", "vhatb-ship", "--robustness", "--out", "{tmp}/K.nc"], 60.0),
 ]
 
 
@@ -80,6 +85,11 @@ def main() -> None:
             if args.imports:
                 for us, name in import_profile(argv, cwd):
                     print(f"{'':<8}{us / 1e6:>8.3f} s  {name}")
+        for label, argv, target in ANALYSES:
+            wall, cpu = time_command([a.format(tmp=tmp) for a in argv], cwd)
+            met = "-" if target is None else ("yes" if wall <= target else "no")
+            print(f"{label:<26} {wall:>9.2f} {cpu:>8.2f} {target or '-':>7}  {met}  (one run)",
+                  flush=True)
 
 
 if __name__ == "__main__":
