@@ -334,3 +334,33 @@ def test_statistics_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+
+
+
+def test_mode_figure_draws_the_listed_modes_each_scaled_to_one(tmp_path, figures, capsys):
+    """`modes --count K --plot` draws the modes its table lists (not every mode searched), in
+    the table's order, each drawn component with a largest |value| of 1."""
+    import json
+
+    from scenario_factory import tethered_balloon
+    from tetherdyn.cli import main
+    from tetherdyn.plotting.linear import plot_modes
+    from tetherdyn.solvers.modes import modes
+
+    sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 3.0}},
+                          tether={"elements": 6, "drag_coefficient": 1.2})
+    ms = modes(sc, 12)
+    plot_modes(ms, tmp_path, [3, 1])
+    shown = [ax for ax in figures[-1].axes if ax.get_visible()]
+    assert [ax.get_title().split(":")[0] for ax in shown] == ["3", "1"]
+    for ax in shown:
+        assert np.max(np.abs(ax.lines[-1].get_xdata())) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="mode number"):
+        plot_modes(ms, tmp_path, [len(ms.labels) + 1])
+    assert main(["modes", "lab-balloon", "--count", "2", "--wind", "design", "--json",
+                 "--plot", str(tmp_path / "cli")]) == 0
+    table = json.loads(capsys.readouterr().out)["design wind"]
+    listed = [row["mode"] for rows in table["oscillatory"].values() for row in rows]
+    listed += [row["mode"] for row in table["real"]]
+    drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
+    assert [int(ax.get_title().split(":")[0]) for ax in drawn] == listed

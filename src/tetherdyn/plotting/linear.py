@@ -5,6 +5,7 @@ above 10 kN, stresses in MPa.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -52,17 +53,21 @@ def plot_steady(report, outdir) -> list[Path]:
     return files
 
 
-def plot_modes(modeset, outdir, count: int | None = None) -> Path:
-    """modes_<condition>.png: the first ``count`` mode shapes against altitude, each the
-    component of its kind (y for out-of-plane, along the tether for axial, x otherwise), real
-    part, normalised to a largest component of 1 (a shape has no physical amplitude)."""
+def plot_modes(modeset, outdir, modes: Sequence[int] | None = None) -> Path:
+    """modes_<condition>.png: the mode shapes numbered ``modes`` (1-based, in that order;
+    default: every mode of the set) against altitude, each the component of its kind (y for
+    out-of-plane, along the tether for axial, x otherwise), real part, scaled to a largest
+    |value| of 1 (a shape has no physical amplitude)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 (matplotlib: the optional plot extra)
     from matplotlib.figure import Figure  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    k = len(modeset.labels) if count is None else min(count, len(modeset.labels))
+    numbers = list(range(1, len(modeset.labels) + 1)) if modes is None else list(modes)
+    if not numbers or not all(1 <= m <= len(modeset.labels) for m in numbers):
+        raise ValueError(f"modes {numbers}: each must be a mode number in 1..{len(modeset.labels)}")
+    k = len(numbers)
     cols = min(k, 4)
     rows = max(1, -(-k // cols))
     fig = Figure(figsize=(3.2 * cols, 3.8 * rows), layout="constrained")
@@ -73,10 +78,11 @@ def plot_modes(modeset, outdir, count: int | None = None) -> Path:
     d = np.diff(r, axis=0)
     tangent = np.vstack([d[:1], 0.5 * (d[1:] + d[:-1]), d[-1:]])
     tangent /= np.maximum(np.linalg.norm(tangent, axis=1), 1e-300)[:, None]
-    for m, ax in enumerate(axes):
-        if m >= k:
+    for j, ax in enumerate(axes):
+        if j >= k:
             ax.set_visible(False)
             continue
+        m = numbers[j] - 1
         label = modeset.labels[m]
         shape = modeset.shapes[m].real
         if label == "axial":
@@ -84,6 +90,7 @@ def plot_modes(modeset, outdir, count: int | None = None) -> Path:
         else:
             axis = 1 if label == "out-of-plane" else 0
             value, what = shape[:, axis], "xy"[axis]
+        value = value / max(float(np.max(np.abs(value))), 1e-300)
         ax.axvline(0.0, color="0.6", lw=0.8)
         ax.plot(value, r[:, 2] * factor, ".-", ms=3)
         lam = modeset.eigenvalues[m]

@@ -48,7 +48,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wind", choices=("design", "still", "both"), default="both",
                    help="about the steady state in the design wind, in still air, or both (default)")
     p.add_argument("--plot", nargs="?", const="", metavar="DIR",
-                   help="write mode-shape figures (default DIR: results/<scenario>_modes)")
+                   help="write figures of the listed mode shapes (default DIR: results/<scenario>_modes)")
     p.add_argument("--out", type=output_path, metavar="FILE",
                    help="netCDF file of the modes (one per condition: FILE's stem + _design/_still)")
 
@@ -81,7 +81,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
         if plot_dir is not None:
             from tetherdyn.plotting.linear import plot_modes
 
-            entry["plot"] = str(plot_modes(ms, plot_dir))
+            listed = [row["mode"] for rows in tables.oscillatory.values() for row in rows]
+            entry["plot"] = str(plot_modes(ms, plot_dir, listed + [row["mode"] for row in tables.real]))
         doc[ms.condition] = entry
         text += [f"{scenario.name}: {ms.condition}", *_mode_lines(tables)]
         text += [f"written: {entry[k]}" for k in ("output", "plot") if k in entry]
