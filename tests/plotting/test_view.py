@@ -100,6 +100,13 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     first = plot.screenshot(path=str(tmp_path / "view_start.png"))
     assert _drawn(first) > 2000, "the 3-D scene is blank"
     assert page.text_content("#tetherdyn-view-label") == "t = 0 s"
+    scene = page.evaluate("document.getElementById('tetherdyn-view-plot').layout.scene")
+    (x0, x1), (y0, y1), (z0, z1) = (scene[f"{a}axis"]["range"] for a in "xyz")
+    # the 1e-12 m cross-wind motion gets the same span as x (true scale), a quarter of the
+    # height at least: room for its ticks and title
+    assert x1 - x0 == pytest.approx(y1 - y0) and y1 - y0 >= 0.25 * (z1 - z0)
+    assert scene["aspectratio"]["y"] == pytest.approx(scene["aspectratio"]["z"] * (y1 - y0) / (z1 - z0))
+    assert "drawn x10" in page.evaluate("document.getElementById('tetherdyn-view-plot').layout.title.text")
     _scrub(page, "tetherdyn-view", 15, 10)
     moved = plot.screenshot(path=str(tmp_path / "view_scrubbed.png"))
     assert page.text_content("#tetherdyn-view-label") == f"t = {ds['time'].values[30]:.0f} s"

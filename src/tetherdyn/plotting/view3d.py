@@ -9,8 +9,9 @@ one well-kept package that the Python side can inline, so the page is one file w
 ours beyond the frame update.
 
 Coordinates are shown at true scale (equal aspect) in km when the tether is longer than 5 km,
-with the deflection multiplied by the chosen factor (stated on the page); the horizontal axes can
-be drawn longer (ticks still true) for a tall, narrow scene.
+with the deflection multiplied by the chosen factor (stated in the scene's title); x and y share
+one span, at least a quarter of the height (room for their ticks), and can be drawn longer
+(ticks still true) for a tall, narrow scene.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from tetherdyn.io.results import read_dataset
 MAX_FRAMES = 240
 EXAGGERATIONS = (1, 10, 100, 1000)
 STRETCHES = (1, 2, 5, 10)  # horizontal axes drawn longer: a 20 km tether is a thin line at true scale
+MIN_HORIZONTAL = 0.25  # smallest horizontal span of the scene, as a fraction of its height
 DEFAULT_EXAGGERATION = 10  # metres of motion on a 20 km tether are invisible at true scale
 PLOT_HEIGHT_PX = 700
 
@@ -66,8 +68,15 @@ function ranges(f) {{
       lo[a] = Math.min(lo[a], s[a][i]); hi[a] = Math.max(hi[a], s[a][i]);
     }}
   }}
-  var span = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) * 0.02;
-  return lo.map(function(v, a) {{ return [v - span, hi[a] + span]; }});
+  var pad = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) * 0.02;
+  // x and y share one span (true scale), at least {min_horizontal} of the vertical one: a
+  // horizontal axis squeezed to the data's few metres cannot hold its ticks and title
+  var h = Math.max(hi[0] - lo[0], hi[1] - lo[1], {min_horizontal} * (hi[2] - lo[2]));
+  return lo.map(function(v, a) {{
+    if (a === 2) return [v - pad, hi[a] + pad];
+    var mid = 0.5 * (v + hi[a]);
+    return [mid - 0.5 * h - pad, mid + 0.5 * h + pad];
+  }});
 }}
 function values(k) {{
   if (colour.value === "tension") return D.tension[k];
@@ -96,7 +105,8 @@ function draw() {{
   var spans = r.map(function(a, i) {{ return (a[1] - a[0]) * (i < 2 ? h : 1); }});
   var big = Math.max.apply(null, spans) / ZOOM;
   var layout = {{uirevision: "keep", margin: {{l: 0, r: 0, t: 30, b: 0}},
-    title: {{text: D.title, font: {{size: 15}}}}, legend: {{x: 0, y: 1}},
+    title: {{text: D.title + (f > 1 ? " (deflection from t = 0 drawn x" + f + ")" : ""),
+             font: {{size: 15}}}}, legend: {{x: 0, y: 1}},
     scene: {{aspectmode: "manual",
       aspectratio: {{x: spans[0] / big, y: spans[1] / big, z: spans[2] / big}},
       camera: {{eye: {{x: 0.6, y: -1.7, z: 0.25}}, projection: {{type: "orthographic"}}}},
@@ -168,6 +178,7 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     stretches = "".join(f"<option value='{e}'>{e}</option>" for e in STRETCHES)
     return _TEMPLATE.format(id=html.escape(element_id), last=len(data["t"]) - 1,
                             exag_options=options, stretch_options=stretches, height=PLOT_HEIGHT_PX, note=note,
+                            min_horizontal=MIN_HORIZONTAL,
                             data=json.dumps(data, separators=(",", ":")).replace("</", "<\\/"))
 
 
