@@ -152,7 +152,8 @@ def assert_axes_read_right(fig):
     for ax in plotted:
         ylabel = ax.get_ylabel() or next((a.get_ylabel() for a in fig.axes
                                           if a.get_shared_y_axes().joined(a, ax) and a.get_ylabel()), "")
-        assert re.search(r"\[.+\]", ylabel), f"no unit in y label {ylabel!r}"
+        named = any(re.search(r"[a-df-z]", t.get_text()) for t in ax.get_yticklabels())  # categories
+        assert named or re.search(r"\[.+\]", ylabel), f"no unit in y label {ylabel!r}"
         xlabel = ax.get_xlabel() or next((a.get_xlabel() for a in fig.axes
                                           if a.get_shared_x_axes().joined(a, ax) and a.get_xlabel()), "")
         assert re.search(r"\[.+\]", xlabel), f"no unit in x label {xlabel!r}"
@@ -364,3 +365,37 @@ def test_mode_figure_draws_the_listed_modes_each_scaled_to_one(tmp_path, figures
     listed += [row["mode"] for row in table["real"]]
     drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
     assert [int(ax.get_title().split(":")[0]) for ax in drawn] == listed
+
+
+def test_validation_figures_read_right(tmp_path, figures):
+    """Every fast validation case's figure and a linear-vs-nonlinear one: units in the labels
+    ([-] for a ratio), no offsets, every point inside the axes, every legend inside its axes;
+    the response difference in % of its peak, against its
+    tolerance band."""
+    from tetherdyn.plotting.validation import plot_responses
+    from tetherdyn.validation import CaseResult, Check, cases, run_cases
+
+    results = run_cases([name for name, case in cases().items() if case.fast], plots_dir=tmp_path)
+    t = np.linspace(0.0, 40.0, 401)
+    bump = np.exp(-((t - 9.0) / 3.0) ** 2)
+    responses = CaseResult("linear-vs-nonlinear", "small gust",
+                           [Check("max |linear - nonlinear| / peak, balloon_x", 0.0, 1e-4, 3e-3,
+                                  relative=False)],
+                           data={"time": t, "outputs": ["balloon_x"], "nonlinear": (0.04 * bump)[:, None],
+                                 "linear": (0.04 * bump * (1 + 1e-4 * t / 40))[:, None]})
+    plot_responses(responses, tmp_path / "responses.png")
+    assert len(figures) == sum(1 for r in results if r.plots) + 1
+    for fig in figures:
+        assert_axes_read_right(fig)
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            legend = ax.get_legend()
+            if legend is not None:
+                box, frame = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+                assert frame.x0 - 1 <= box.x0 and box.x1 <= frame.x1 + 1, ax.get_title()
+    diff = figures[-1].axes[1]
+    assert diff.get_ylabel() == "difference / peak [%]"
+    assert "balloon x" in figures[-1].axes[0].get_ylabel()
+    bands = sorted(line.get_ydata()[0] for line in diff.lines if line.get_transform() != diff.transData)
+    assert bands == pytest.approx([-0.3, 0.3])

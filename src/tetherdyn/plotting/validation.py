@@ -22,7 +22,8 @@ def _title(result) -> str:
 def plot_mode_shapes(result, path: Path) -> Path:
     """Lateral mode shapes at the nodes (markers) and the reference curves, against s."""
     d = result.data
-    fig, (ax,) = new_figure(1, "", _title(result), "lateral displacement (max = 1)", height=5.0)
+    fig, (ax,) = new_figure(1, "", _title(result), "lateral displacement, largest = 1 [-]",
+                         height=5.0)
     for k, (shape, exact) in enumerate(zip(d["shapes"], d["theory_shapes"])):
         colour = f"C{k}"
         f_model, f_theory = d["omega"][k] / (2 * np.pi), d["theory_omega"][k] / (2 * np.pi)
@@ -39,14 +40,15 @@ def plot_convergence(result, path: Path) -> Path:
     one line style per model (the part of a label before ':')."""
     d = result.data
     n = np.asarray(d["elements"], float)
-    fig, (ax,) = new_figure(1, "", _title(result), "elements N", height=5.0)
+    fig, (ax,) = new_figure(1, "", _title(result), "elements N [-]", height=5.0)
     groups = list(dict.fromkeys(label.split(":")[0] for label in d["errors"]))
     for label, err in d["errors"].items():
-        style = ("o-", "s--", "^:")[groups.index(label.split(":")[0]) % 3]
-        ax.loglog(n, np.abs(err), style, ms=4, label=label)
-    ref = np.abs(next(iter(d["errors"].values())))[0] * (n / n[0]) ** -d["order"]
+        g = groups.index(label.split(":")[0])  # later models: larger open markers, so that a
+        ax.loglog(n, np.abs(err), ("o-", "s--", "^:")[g % 3], ms=4 + 3 * g,  # curve on top of
+                  mfc="none" if g else None, label=label)  # another stays visible
+    ref = 0.5 * np.abs(next(iter(d["errors"].values())))[0] * (n / n[0]) ** -d["order"]  # below, not on, a curve
     ax.loglog(n, ref, "k-", lw=0.6, label=f"slope -{d['order']:g}")
-    ax.set_ylabel("|error| (relative, or max shape deviation)")
+    ax.set_ylabel("|error| (relative, or max shape deviation) [-]")
     ax.legend(fontsize="small", ncol=2)
     return save_figure(fig, path)
 
@@ -74,7 +76,8 @@ def plot_checks(result, path: Path) -> Path:
     """Each check's error as a fraction of its tolerance (the band |error| <= tolerance
     passes), labelled with the theory and model values."""
     checks = result.checks
-    fig, (ax,) = new_figure(1, "", _title(result), "error / tolerance", height=1.2 + 0.45 * len(checks))
+    fig, (ax,) = new_figure(1, "", _title(result), "error / tolerance [-]",
+                         height=1.2 + 0.45 * len(checks))
     y = np.arange(len(checks))[::-1]
     ratio = np.array([c.error / c.tolerance for c in checks])
     ax.axvspan(-1.0, 1.0, color="C2", alpha=0.15, label="|error| <= tolerance")
@@ -96,11 +99,11 @@ def plot_tensioned_beam(result, path: Path) -> Path:
     p = np.asarray(d["parameter"], float)
     shown = np.where(p > 0, p, d["curve_parameter"][0])  # T = 0 drawn at the left edge
     fig, (ax,) = new_figure(1, "", _title(result),
-                         f"T L^2 / EI (T = 0 drawn at {d['curve_parameter'][0]:g})")
+                         f"T L^2 / EI (T = 0 drawn at {d['curve_parameter'][0]:g}) [-]")
     for k in range(d["model"].shape[1]):
         ax.loglog(d["curve_parameter"], d["curve"][:, k], "-", color=f"C{k}", label=f"f{k + 1} theory")
         ax.loglog(shown, d["model"][:, k], "o", color=f"C{k}", label=f"f{k + 1} model")
-    ax.set_ylabel("frequency / pinned-pinned beam frequency")
+    ax.set_ylabel("frequency / pinned-pinned beam frequency [-]")
     ax.legend(fontsize="small")
     return save_figure(fig, path)
 
@@ -145,28 +148,39 @@ def _decay_panel(ax, label: str, t, x, decay, unit: str = "m") -> None:
     for sign in (1, -1):
         ax.plot(t, mid + sign * amp, "r--", lw=1.0, label="fitted envelope" if sign > 0 else None)
     ax.set_ylabel(f"displacement [{unit}]")
-    ax.legend(fontsize="small", title=f"zeta = {decay.damping_ratio:.5g}", loc="upper right")
+    ax.legend(fontsize="small", title=f"identified zeta = {decay.damping_ratio:.4g}", loc="upper right")
     readable(ax)
 
 
 def plot_responses(result, path: Path) -> Path:
     """Deviations from the steady state against time, linear and nonlinear, one panel per
-    output, with their difference on a second axis."""
+    output, with their difference as a percentage of the nonlinear peak on a second axis and,
+    where the case checks it, its tolerance band."""
 
     d = result.data
     names = d["outputs"]
     units = d.get("units") or [output_unit(name) for name in names]
+    tolerance = {c.quantity.rsplit(", ", 1)[-1]: c.tolerance for c in result.checks
+                 if c.quantity.startswith("max |linear - nonlinear| / peak")}
     fig, axes = new_figure(len(names), "", _title(result), height=2.4 * len(names) + 1.0)
     for k, (ax, name, unit) in enumerate(zip(axes, names, units)):
-        ax.plot(d["time"], d["nonlinear"][:, k], lw=1.5, label="nonlinear")
-        ax.plot(d["time"], d["linear"][:, k], "--", lw=1.0, label="linear")
-        ax.set_ylabel(f"{name} deviation [{unit}]", fontsize="small")
+        nonlinear, linear = d["nonlinear"][:, k], d["linear"][:, k]
+        shown = [ax.plot(d["time"], nonlinear, lw=1.5, label="nonlinear")[0],
+                 ax.plot(d["time"], linear, "--", lw=1.0, label="linear")[0]]
+        ax.set_ylabel(f"{name.replace('_', ' ')} deviation [{unit}]", fontsize="small")
         diff = ax.twinx()
-        diff.plot(d["time"], d["linear"][:, k] - d["nonlinear"][:, k], color="C3", lw=0.6)
-        diff.set_ylabel(f"linear - nonlinear [{unit}]", color="C3", fontsize="small")
+        peak = max(float(np.max(np.abs(nonlinear))), 1e-300)
+        shown += diff.plot(d["time"], 100.0 * (linear - nonlinear) / peak, color="C3", lw=0.6,
+                           label="linear - nonlinear (right)")
+        if name in tolerance:
+            for sign in (1, -1):
+                diff.axhline(sign * 100.0 * tolerance[name], color="C3", ls=":", lw=0.8)
+            shown.append(diff.get_lines()[-1])
+            shown[-1].set_label("tolerance (right)")
+        diff.set_ylabel("difference / peak [%]", color="C3", fontsize="small")
         readable(ax)
         readable(diff)
-    axes[0].legend(fontsize="small")
+    fig.legend(handles=shown, fontsize="small", loc="outside lower center", ncol=len(shown))
     return save_figure(fig, path)
 
 
@@ -184,7 +198,7 @@ def plot_catenary(result, path: Path) -> Path:
     fig, (ax,) = new_figure(1, "", _title(result), "x [m]", height=5.0)
     ax.plot(d["theory"][:, 0], d["theory"][:, 1], "k-", lw=1.0, label="Irvine's elastic catenary")
     ax.plot(d["model_nodes"][:, 0], d["model_nodes"][:, 2], "o", ms=4, mfc="none", label=d["label"])
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", adjustable="datalim")  # a tall catenary widens the limits, not the box
     ax.set_ylabel("z [m]")
-    ax.legend(fontsize="small", loc="lower right")
+    ax.legend(fontsize="small", loc="upper left")
     return save_figure(fig, path)
