@@ -46,7 +46,8 @@ def plot_convergence(result, path: Path) -> Path:
         g = groups.index(label.split(":")[0])  # later models: larger open markers, so that a
         ax.loglog(n, np.abs(err), ("o-", "s--", "^:")[g % 3], ms=4 + 3 * g,  # curve on top of
                   mfc="none" if g else None, label=label)  # another stays visible
-    ref = 0.5 * np.abs(next(iter(d["errors"].values())))[0] * (n / n[0]) ** -d["order"]  # below, not on, a curve
+    first = np.abs(next(iter(d["errors"].values())))[0]
+    ref = 0.5 * first * (n / n[0]) ** -d["order"]  # below the first curve, not on it
     ax.loglog(n, ref, "k-", lw=0.6, label=f"slope -{d['order']:g}")
     ax.set_ylabel("|error| (relative, or max shape deviation) [-]")
     ax.legend(fontsize="small", ncol=2)
