@@ -196,6 +196,10 @@ def test_responses_are_drawn_as_changes_in_metres_and_noise_is_not_magnified(tmp
     shape = figures[0].axes[0]
     assert shape.get_aspect() == 1.0 and "true scale" in shape.get_xlabel()
     assert figures[0].axes[1].get_xlabel() == "x deflection from t = 0 [m]"
+    # a plane without motion says so; a coordinate that starts at 0 carries no "- 0 m"
+    assert "no y deflection" in " ".join(text.get_text() for text in figures[1].axes[1].texts)
+    assert not figures[0].axes[1].texts
+    assert y_ax.get_ylabel() == "y [m]"
 
 
 def test_gust_window_is_shaded_and_ship_limits_are_drawn(tmp_path, figures):
@@ -209,6 +213,8 @@ def test_gust_window_is_shaded_and_ship_limits_are_drawn(tmp_path, figures):
     limits = sorted(round(line.get_ydata()[0], 9) for line in thrust_ax.lines
                     if line.get_transform() != thrust_ax.transData)
     assert limits == [-2.0, 2.0]  # the scenario's 2 MN, not the default 3 MN
+    labels = [line.get_label() for ax in ship.axes[1:] for line in ax.lines]
+    assert "speed limit +/-1.5 m/s" in labels and "thrust limit +/-2 MN" in labels
     assert "thrust at its limit" in thrust_ax.get_title()
     assert any(p.get_label() == "gust window" for p in thrust_ax.patches)
 

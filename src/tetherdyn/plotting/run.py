@@ -159,6 +159,11 @@ def _plot_shape(ds: xr.Dataset, idx: np.ndarray, horizontal: str, path: Path, na
     ad.set_ylabel(f"z [{unit}]")
     readable(ax)
     readable(ad, floor_x=position_floor(ds))
+    largest = float(np.max(np.abs(h - h0)))
+    if largest < position_floor(ds):  # e.g. the cross-wind plane of an in-plane run
+        ad.text(0.5, 0.5, f"no {horizontal} deflection: |largest| {largest:.2g} m is below\n"
+                f"the integration's resolution ({position_floor(ds):.2g} m)", transform=ad.transAxes,
+                ha="center", va="center", fontsize="small", bbox={"fc": "white", "ec": "0.6"})
     ax.legend(title="time", fontsize="small")
     return save_figure(fig, path)
 
@@ -169,8 +174,8 @@ def _plot_top_node(ds: xr.Dataset, path: Path, name: str) -> Path:
     fig, axes = new_figure(3, name, "balloon position (top node): deviation from t = 0", height=7.0)
     for ax, comp in zip(axes, ("x", "y", "z")):
         values = top.sel(xyz=comp).values
-        plot_series(ax, ds, [(values - values[0], None)],
-                f"{comp} - {format_quantity(values[0], 'm')} [m]")
+        level = "" if abs(values[0]) < position_floor(ds) else f" - {format_quantity(values[0], 'm')}"
+        plot_series(ax, ds, [(values - values[0], None)], f"{comp}{level} [m]")
         readable(ax, floor_y=position_floor(ds))
     return save_figure(fig, path)
 

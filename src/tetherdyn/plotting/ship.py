@@ -33,18 +33,19 @@ def plot_ship(ds, path: Path, name: str = "") -> Path:
     f = ds["thrust"].values[:, :2]
     fig, (ax_r, ax_v, ax_f) = new_figure(3, name, "ship (base node): displacement, speed, thrust",
                                       height=7.5)
+    ax_r.set_ylabel("displacement\nfrom t = 0 [m]")
+    ax_v.set_ylabel("speed [m/s]")
+    ax_f.set_ylabel("thrust [MN]")
     for a, (axis, style) in enumerate((("x", "-"), ("y", "--"))):
         ax_r.plot(t, r[:, a] - r[0, a], style, label=axis)
         ax_v.plot(t, v[:, a], style, label=axis)
         ax_f.plot(t, f[:, a] * 1e-6, style, label=axis)
     for ax, limit, what in ((ax_v, ship.max_speed, "speed limit"),
                             (ax_f, ship.max_thrust * 1e-6, "thrust limit")):
+        unit = ax.get_ylabel().rsplit("[", 1)[-1].rstrip("]")
         for sign in (1, -1):
             ax.axhline(sign * limit, color="k", ls=":", lw=1.0,
-                       label=f"{what} +/-{limit:g}" if sign > 0 else None)
-    ax_r.set_ylabel("displacement\nfrom t = 0 [m]")
-    ax_v.set_ylabel("speed [m/s]")
-    ax_f.set_ylabel("thrust [MN]")
+                       label=f"{what} +/-{limit:g} {unit}" if sign > 0 else None)
     for ax in (ax_r, ax_v, ax_f):
         shade_gusts(ax, ds)
         ax.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
