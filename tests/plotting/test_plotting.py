@@ -289,6 +289,7 @@ def test_decay_envelope_is_drawn_at_full_size(tmp_path, figures):
     np.testing.assert_allclose(amp, np.abs(decay.extremum_values - 0.1), rtol=1e-6)
     plot_decay_record(t, x, decay, tmp_path / "decay.png", "decay")
     assert_axes_read_right(figures[-1])
+    assert figures[-1].axes[0].get_ylabel() == "displacement [record's unit]"  # any unit, not m
 
 
 def test_steady_and_mode_figures_read_right(tmp_path, figures):

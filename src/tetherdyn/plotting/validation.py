@@ -119,9 +119,10 @@ def plot_decay(result, path: Path) -> Path:
 
 
 def plot_decay_record(t, x, decay, path: Path, title: str) -> Path:
-    """One free-decay record (``tetherdyn identify-damping --plot``)."""
+    """One free-decay record (``tetherdyn identify-damping --plot``), in the record's own unit
+    (the command accepts any)."""
     fig, (ax,) = new_figure(1, "", title, height=4.0)
-    _decay_panel(ax, "record", t, x, decay)
+    _decay_panel(ax, "record", t, x, decay, unit="record's unit")
     return save_figure(fig, path)
 
 
