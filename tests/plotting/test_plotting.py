@@ -119,6 +119,7 @@ def ship_run(nt=41):
 @pytest.fixture
 def figures(monkeypatch):
     """Every Figure a plotting module saves, in order (the file is still written)."""
+    import tetherdyn.plotting.control as control
     import tetherdyn.plotting.linear as linear
     import tetherdyn.plotting.run as base
     import tetherdyn.plotting.ship as ship
@@ -127,7 +128,7 @@ def figures(monkeypatch):
     import tetherdyn.plotting.validation as validation
 
     saved = []
-    for module in (base, linear, ship, statistics, study, validation):
+    for module in (base, control, linear, ship, statistics, study, validation):
         original = module.save_figure
 
         def capture(fig, path, *dpi, _original=original):
@@ -406,3 +407,30 @@ def test_validation_figures_read_right(tmp_path, figures):
     assert "balloon x" in figures[-1].axes[0].get_ylabel()
     bands = sorted(line.get_ydata()[0] for line in diff.lines if line.get_transform() != diff.transData)
     assert bands == pytest.approx([-0.3, 0.3])
+
+
+def test_control_figures_read_right(tmp_path, figures):
+    """`control --plots`: units, no offsets, points inside the axes; a frequency response
+    never spans more than DYNAMIC_RANGE below its panel's peak (the cross-wind lean's 1e-18
+    round-off was drawn)."""
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.plotting.common import DYNAMIC_RANGE
+    from tetherdyn.plotting.control import plot_frequency_responses, plot_poles, plot_tradeoff
+    from tetherdyn.scenarios.loader import load_scenario
+
+    lm, design = design_for_scenario(load_scenario("vhatb-ship", {"tether.elements": 10}))
+    plot_frequency_responses(lm, design, tmp_path)
+    plot_poles(design, tmp_path)
+    rows = [{"weight": "q", "value": v, "in-plane_thrust_change_N": 1e6 * v,
+             "out-of-plane_thrust_change_N": 2e6 * v, "in-plane_altitude_reduction_pct": 30 * v,
+             "in-plane_stress_reduction_pct": 20 * v, "out-of-plane_lean_reduction_pct": 40 * v}
+            for v in (0.5, 1.0, 1.5)]
+    plot_tradeoff(rows, tmp_path, 3e6)
+    assert len(figures) == 3
+    for fig in figures:
+        assert_axes_read_right(fig)
+    for ax in figures[0].axes:
+        magnitudes = np.concatenate([line.get_ydata() for line in ax.lines])
+        shown = magnitudes[np.isfinite(magnitudes)]
+        assert shown.min() >= DYNAMIC_RANGE * shown.max() * (1 - 1e-12)
+        assert "_" not in ax.get_ylabel()

@@ -10,6 +10,7 @@ import xarray as xr
 
 KM_ABOVE = 5e3  # m
 KN_ABOVE = 1e4  # N
+DYNAMIC_RANGE = 1e-4  # smallest |G| drawn in a frequency response, relative to its panel's peak
 
 
 def unit_scale(values: np.ndarray, unit: str, kilo_above: float) -> tuple[float, str]:

@@ -1,13 +1,15 @@
-"""Figures of an LQR design: disturbance frequency responses, poles, trade-off (matplotlib, Agg).
+"""Figures of an LQR design: disturbance frequency responses, poles, trade-off.
 
-matplotlib is imported inside the functions; each function writes PNG files into ``outdir``
-and returns their paths.
+Same conventions as :mod:`tetherdyn.plotting.run` (Figure on an Agg canvas, no pyplot state, no
+offsets); each function writes PNG files into ``outdir`` and returns their paths.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+
+from tetherdyn.plotting.common import DYNAMIC_RANGE, blank_figure, readable, save_figure
 
 OMEGA = np.logspace(-4.0, 1.0, 600)  # rad/s
 # (output, unit, scale, wind channels): out-of-plane winds drive the lean, in-plane the rest
@@ -18,49 +20,37 @@ PANELS = [
 ]
 
 
-def _pyplot():
-    import matplotlib  # noqa: PLC0415 (matplotlib: the optional plot extra)
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415 (matplotlib: the optional plot extra)
-
-    return plt
-
-
 def plot_frequency_responses(lm, design, outdir, omega: np.ndarray = OMEGA) -> list[Path]:
-    """|G(j omega)| from the wind-band offsets to the critical outputs, open vs closed loop."""
+    """|G(j omega)| from the wind-band offsets to the critical outputs, open vs closed loop;
+    magnitudes below DYNAMIC_RANGE of a panel's peak (round-off, roll-off) are left out."""
     from tetherdyn.control.margins import frequency_response  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
     from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
 
-    plt = _pyplot()
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    fig, axes = plt.subplots(len(PANELS), 1, figsize=(7.5, 9.0), sharex=True)
+    fig = blank_figure(7.5, 9.0)
+    axes = fig.subplots(len(PANELS), 1, sharex=True)
     zero = np.zeros_like(design.K)
     for ax, (output, unit, scale, channels) in zip(axes, PANELS):
-        for colour, (label, K) in zip(("C0", "C1"), (("open loop", zero), ("closed loop", design.K))):
-            g = np.abs(frequency_response(disturbance_system(lm, K, channels, [output]), omega))[:, 0, :]
+        gains = {label: np.abs(frequency_response(disturbance_system(lm, K, channels, [output]), omega))
+                 [:, 0, :] * scale for label, K in (("open loop", zero), ("closed loop", design.K))}
+        floor = DYNAMIC_RANGE * max(float(np.max(g)) for g in gains.values())
+        for colour, (label, g) in zip(("C0", "C1"), gains.items()):
             for k, (channel, style) in enumerate(zip(channels, ("-", "--", ":"))):
-                ax.loglog(omega, g[:, k] * scale, style, color=colour,
-                          label=f"{label}, {channel}" if k == 0 or colour == "C0" else None)
-        ax.set_ylabel(f"|{output}| [{unit} per m/s]")
+                ax.loglog(omega, np.where(g[:, k] >= floor, g[:, k], np.nan), style, color=colour,
+                          label=f"{label}, {channel.replace('_', ' ')}")
+        ax.set_ylabel(f"|{output.replace('_', ' ')}| per wind\n[{unit} per m/s]")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
+        ax.legend(fontsize="x-small", ncol=2)
     axes[-1].set_xlabel("frequency [rad/s]")
     fig.suptitle(f"{design.scenario_name}: wind-band offset to critical outputs")
-    fig.tight_layout()
-    path = outdir / "frequency_response.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    return [save_figure(fig, outdir / "frequency_response.png")]
 
 
 def plot_poles(design, outdir, radius: float = 1.0) -> list[Path]:
     """Open- and closed-loop poles within |s| < ``radius`` [1/s] (the slow, controlled ones)."""
-    plt = _pyplot()
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    fig = blank_figure(7.0, 5.0)
+    ax = fig.subplots()
     for poles, marker, label in ((design.open_loop_poles, "x", "open loop"),
                                  (design.poles, "o", "closed loop")):
         near = poles[np.abs(poles) < radius]
@@ -68,24 +58,20 @@ def plot_poles(design, outdir, radius: float = 1.0) -> list[Path]:
     ax.axvline(0.0, color="k", lw=0.5)
     ax.set_xlabel("real part [1/s]")
     ax.set_ylabel("imaginary part [rad/s]")
-    ax.set_title(f"{design.scenario_name}: poles with |s| < {radius:g} 1/s "
-                 f"(closed-loop max real part {design.max_real_pole:.3g} 1/s)")
+    ax.set_title(f"{design.scenario_name}: poles with |s| < {radius:g} 1/s\n"
+                 f"(closed-loop max real part {design.max_real_pole:.3g} 1/s)", fontsize="medium")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    path = outdir / "poles.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+    readable(ax)
+    return [save_figure(fig, outdir / "poles.png")]
 
 
 def plot_tradeoff(rows: list[dict], outdir, max_thrust: float) -> list[Path]:
     """Reductions of the critical parameters (linear) against the ship's peak thrust change,
     one line per swept weight, annotated with the simultaneous disk margin."""
-    plt = _pyplot()
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.5))
+    fig = blank_figure(11.0, 4.5)
+    axes = fig.subplots(1, 2)
     series = [("in-plane", "in-plane_altitude_reduction_pct", "altitude"),
               ("in-plane", "in-plane_stress_reduction_pct", "stress"),
               ("out-of-plane", "out-of-plane_lean_reduction_pct", "lean")]
@@ -98,15 +84,12 @@ def plot_tradeoff(rows: list[dict], outdir, max_thrust: float) -> list[Path]:
                     ax.plot(du, [r[key] for r in sel], "o-", label=f"{what}, sweep of {weight}")
             for r, x in zip(sel, du):
                 ax.annotate(f"{r['value']:g}", (x, r[series[0 if case == 'in-plane' else 2][1]]),
-                            fontsize=6, textcoords="offset points", xytext=(3, 3))
+                            fontsize="x-small", textcoords="offset points", xytext=(3, 3))
         ax.axvline(max_thrust / 1e6, color="k", ls="--", lw=0.8, label="max thrust")
         ax.set_xlabel("peak thrust change [MN] (linear, unsaturated)")
         ax.set_ylabel("reduction [%]")
         ax.set_title(f"{case} gust")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = outdir / "tradeoff.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return [path]
+        ax.legend(fontsize="x-small")
+        readable(ax)
+    return [save_figure(fig, outdir / "tradeoff.png")]

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from tetherdyn.plotting.common import (
+    DYNAMIC_RANGE,
     blank_figure,
     force_floor,
     position_floor,
@@ -22,7 +23,6 @@ from tetherdyn.plotting.common import (
 )
 
 MPA = 1e-6
-DYNAMIC_RANGE = 1e-4  # smallest |G| shown in a Bode panel, relative to its peak
 FONT = 11  # pt at the figure's own size; the report shows the figures at about their width
 LOOP_STYLE = {"open": ("0.45", "-", 3.0, "open loop (trim thrust held)"),
               "closed": ("tab:blue", "-", 1.4, "closed loop, nominal LQR"),
