@@ -117,7 +117,7 @@ def convergence() -> CaseResult:
     checks, errors, notes = [], {}, []
     for kind in KINDS:
         try:
-            runs = [chain_modes(kind, n) for n in elements]
+            runs = [chain_modes(kind, int(n)) for n in elements]
         except CaseUnavailable as exc:
             notes.append(f"{kind}: {exc}")
             continue
