@@ -70,3 +70,18 @@ def test_exceedance_counts_with_a_clopper_pearson_interval():
     assert (out["fraction_low"], out["fraction_high"]) == (ci.low, ci.high)
     with pytest.raises(ValueError, match="at least 3"):
         fit_extremes([1.0, 2.0])
+
+
+@pytest.mark.parametrize("distribution", ["gev", "gumbel"])
+def test_fit_does_not_depend_on_the_unit(distribution):
+    """The same 20 maxima in MPa and in Pa (a location-scale change): the same shape, the
+    location, scale and return values mapped by the change. The fit in Pa used to degenerate
+    (shape -15, scale 0.4 Pa, a 1000-run stress of 1e42 Pa)."""
+    mpa = stats.genextreme.rvs(-0.1, loc=18.0, scale=3.0, size=20, random_state=5)
+    small = fit_extremes(mpa, distribution=distribution, bootstrap=50)
+    large = fit_extremes(1e6 * mpa, distribution=distribution, bootstrap=50)
+    np.testing.assert_allclose(large.params[:-2], small.params[:-2], rtol=1e-4)
+    np.testing.assert_allclose(large.params[-2:], 1e6 * np.array(small.params[-2:]), rtol=1e-4)
+    for what in ("levels", "lower", "upper"):
+        np.testing.assert_allclose(getattr(large, what), 1e6 * getattr(small, what), rtol=1e-4)
+    assert large.levels[-1] < 10 * 1e6 * mpa.max()  # a plausible 1000-run value

@@ -66,16 +66,22 @@ def fit_extremes(maxima, periods=(2.0, 10.0, 100.0, 1000.0), distribution: str =
                  alpha: float = 0.95, bootstrap: int = 200) -> ExtremeFit:
     """Fit the block maxima ``maxima`` (one per run) by maximum likelihood with pyextremes
     and return the values at ``periods`` [runs] with ``alpha`` bootstrap intervals (from
-    ``bootstrap`` resamples, rounded up to a multiple of 50; reproducible)."""
+    ``bootstrap`` resamples, rounded up to a multiple of 50; reproducible).
+
+    The fit is made on the maxima divided by their standard deviation and scaled back (both
+    distributions are location-scale families): scipy's optimiser, started at scale 1,
+    degenerates on maxima of order 1e7 (stresses in Pa: a shape of -15, a scale of 0.4 Pa);
+    centring them as well makes it stall at location 0."""
     import pandas as pd  # noqa: PLC0415
     from pyextremes import EVA  # noqa: PLC0415
 
     x = np.asarray(maxima, float)
     if x.size < 3 or np.ptp(x) == 0.0:
         raise ValueError(f"an extreme-value fit needs at least 3 distinct maxima, got {x.size}")
+    std = float(np.std(x))
     block = pd.Timedelta(days=1)  # one block per run; periods are counted in blocks
     index = pd.Timestamp("2000-01-01") + block * np.arange(x.size)
-    eva = EVA.from_extremes(pd.Series(x, index=index), method="BM", extremes_type="high",
+    eva = EVA.from_extremes(pd.Series(x / std, index=index), method="BM", extremes_type="high",
                             block_size=block)
     eva.fit_model("MLE", distribution=FIT_DISTRIBUTIONS[distribution])
     # pyextremes draws its bootstrap seeds from NumPy's global generator and forks a process
@@ -95,10 +101,10 @@ def fit_extremes(maxima, periods=(2.0, 10.0, 100.0, 1000.0), distribution: str =
                                     alpha=alpha, n_samples=n)
     finally:
         np.random.set_state(state)
-    params = tuple(float(v) for v in eva.model.fit_parameters.values())
-    return ExtremeFit(distribution, params, np.asarray(periods, float),
-                      table["return value"].to_numpy(float), table["lower ci"].to_numpy(float),
-                      table["upper ci"].to_numpy(float), alpha)
+    *shape, loc, scale = (float(v) for v in eva.model.fit_parameters.values())
+    back = lambda column: std * table[column].to_numpy(float)  # noqa: E731
+    return ExtremeFit(distribution, (*shape, std * loc, std * scale), np.asarray(periods, float),
+                      back("return value"), back("lower ci"), back("upper ci"), alpha)
 
 
 def exceedance(maxima, limit: float, fit: ExtremeFit | None = None,
