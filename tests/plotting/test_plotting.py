@@ -343,7 +343,14 @@ def test_statistics_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+    # a bootstrap band that runs away (upper bound 1e20 times the level) does not set the axis:
+    # the peaks and the fitted levels do
+    import dataclasses
 
+    wild = {k: dataclasses.replace(f, upper=f.upper * 1e20) for k, f in fits.items()}
+    ps.plot_extremes(samples, wild, "stress increase", "MPa", 1e-6, tmp_path / "w.png")
+    top = max(float(np.max(v)) for v in samples.values()) * 1e-6
+    assert figures[-1].axes[1].get_ylim()[1] < 3 * top
 
 
 def test_mode_figure_draws_the_listed_modes_each_scaled_to_one(tmp_path, figures, capsys):

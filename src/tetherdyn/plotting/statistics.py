@@ -31,6 +31,7 @@ def plot_extremes(samples: dict, fits: dict, label: str, unit: str, factor: floa
     [runs], fitted with its confidence band, and the peaks at their Weibull plotting positions."""
     fig, axes = new_figure(2, name, f"per-run peak {label}", ncols=True, height=4.2)
     dens, ret = axes
+    shown = []  # values drawn as lines or points: the y axis spans these, not the whole band
     for loop, x in samples.items():
         x = np.sort(np.asarray(x, float))
         colour = COLOURS.get(loop, None)
@@ -39,8 +40,10 @@ def plot_extremes(samples: dict, fits: dict, label: str, unit: str, factor: floa
                   density=True, alpha=0.4, color=colour, label=f"{loop} loop, {x.size} runs")
         periods = (x.size + 1) / np.arange(x.size, 0, -1)  # Weibull: 1 / (1 - i/(n+1))
         ret.plot(periods, x * factor, "o", ms=4, color=colour, label=f"{loop} loop runs")
+        shown.append(x * factor)
         if fit is not None:
             grid = np.linspace(x[0] - 0.1 * np.ptp(x), x[-1] + 0.3 * np.ptp(x), 200)
+            shown += [grid * factor, fit.levels * factor]
             dens.plot(_dist(fit).pdf(grid) / factor, grid * factor, color=colour,
                       label=f"{loop} loop {fit.distribution.upper()} fit")
             ret.plot(fit.periods, fit.levels * factor, "-", color=colour,
@@ -51,8 +54,11 @@ def plot_extremes(samples: dict, fits: dict, label: str, unit: str, factor: floa
     dens.set_ylabel(f"{label} [{unit}]")
     ret.set_xscale("log")
     ret.set_xlabel("return period [runs]")
+    values = np.concatenate(shown)
+    lo, hi = float(np.min(values)), float(np.max(values[np.isfinite(values)]))
+    ret.set_ylim(lo - 0.05 * (hi - lo), hi + 0.15 * (hi - lo))  # a wide band runs off the top
     dens.legend(fontsize="small")
-    ret.legend(fontsize="small")
+    ret.legend(fontsize="small", loc="upper left")
     for ax in axes:
         readable(ax)
     return save_figure(fig, path)
