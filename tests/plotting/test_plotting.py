@@ -249,9 +249,13 @@ def _profile():
 def test_study_figures_read_right(tmp_path, figures):
     import tetherdyn.plotting.study as P
 
-    P.plot_stress_profile(_profile(), 3.0, tmp_path / "a.png")
+    P.plot_stress_profile(_profile(), 3.0, tmp_path / "a.png",
+                          {"axial_tension": 840e6, "hoop_tension": 560e6})
     required = [line for line in figures[-1].axes[1].lines if line.get_transform() != figures[-1].axes[1].transData]  # noqa: E501
     assert required and required[0].get_xdata()[0] == 3.0  # the ratio the verdict uses
+    stress = figures[-1].axes[0]  # each tensile allowable over the required ratio
+    assert sorted(line.get_xdata()[0] for line in stress.lines if line.get_transform() != stress.transData) \
+        == pytest.approx([560 / 3, 840 / 3])
     rows = [{"value": v, "balloon_altitude_m": 19990.0 + 10 * v, "downwind_offset_m": 1500 + 400 * v,
              "top_tension_N": 1.16e7 + 1e4 * v, "max_longitudinal_stress_Pa": 4.92e8 + 1e6 * v,
              "min_strength_ratio": 1.5} for v in (0.15, 0.2, 0.45)]
@@ -264,6 +268,9 @@ def test_study_figures_read_right(tmp_path, figures):
     ds = ship_run()
     P.plot_time_histories({"open": ds, "closed": ds}, "t", tmp_path / "d.png",
                           {"ship_max_thrust_N": 2e6})
+    history = figures[-1].axes  # the cross-wind axis never moves: not drawn, and said so
+    assert not any(line.get_label().endswith(", y") for ax in history for line in ax.lines)
+    assert history[2].get_title().startswith("y: no ship motion")
     P.plot_shapes(ds, "s", tmp_path / "e.png")
     P.plot_reductions([{"label": "a", "altitude_reduction_pct": 50.0, "stress_reduction_pct": 40.0}],
                       {"in-plane": 65.0}, tmp_path / "f.png")

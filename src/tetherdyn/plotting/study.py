@@ -45,9 +45,11 @@ def _style(loop: str):
     return LOOP_STYLE.get(loop, (None, "-", 1.4, loop))
 
 
-def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Path:
-    """Steady stress components, and the Tsai-Hill strength ratio with the required ratio,
-    against altitude."""
+def plot_stress_profile(profile: dict, required_ratio: float, path: Path,
+                        allowables: dict | None = None) -> Path:
+    """Steady stress components, with the tensile allowables divided by the required ratio
+    (``allowables``: axial_tension, hoop_tension [Pa]; the stress each may carry alone), and the
+    Tsai-Hill strength ratio with the required ratio, against altitude."""
     import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     with mpl.rc_context({"font.size": FONT}):
@@ -59,9 +61,13 @@ def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Pat
         ax.plot(profile["axial_Pa"] * MPA, z, "--", lw=1.3, color="C1", label="axial T/A")
         ax.plot(profile["hoop_Pa"] * MPA, z, lw=2.0, color="C2", label="hoop (Lame, at the bore)")
         ax.plot(profile["bending_Pa"] * MPA, z, lw=1.3, color="C3", label="bending (outer fibre)")
+        for key, colour, what in (("axial_tension", "C0", "axial"), ("hoop_tension", "C2", "hoop")):
+            if allowables and key in allowables:
+                ax.axvline(allowables[key] * MPA / required_ratio, color=colour, ls=":", lw=1.5,
+                           label=f"{what} allowable / {required_ratio:g}")
         ax.set_xlabel("stress [MPa]")
         ax.set_ylabel("altitude [km]")
-        ax.legend(loc="best")
+        ax.legend(loc="upper center", fontsize="small", framealpha=0.9)
         ax.grid(alpha=0.3)
         ratio = profile["strength_ratio"]
         ax2.plot(ratio, z, color="tab:purple", lw=2.0, label="Tsai-Hill strength ratio")
@@ -69,7 +75,7 @@ def plot_stress_profile(profile: dict, required_ratio: float, path: Path) -> Pat
                     label=f"required {required_ratio:g} (creep rupture)")
         ax2.set_xlim(0.0, max(1.15 * float(np.max(ratio[np.isfinite(ratio)])), 1.2 * required_ratio))
         ax2.set_xlabel("strength ratio [-]")
-        ax2.legend(loc="best", fontsize="small")
+        ax2.legend(loc="lower right", fontsize="small")  # clear of the ratio's minimum at the top
         ax2.grid(alpha=0.3)
         for a in (ax, ax2):
             readable(a)
@@ -136,10 +142,11 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
                 for loop, style, lw in (("open", "-", 1.8), ("closed", "--", 1.4)):
                     g = np.asarray(p[loop][k], float)
                     ax.loglog(period, np.where(g >= floor, g, np.nan), style, color=f"C{k}", lw=lw,
-                              label=f"{ch}, {loop}")
-            ax.set_ylabel(f"|{p['output']}| per wind\n[{p['unit']} per m/s]", fontsize="small")
+                              label=f"{ch.replace('_', ' ')}, {loop}")
+            ax.set_ylabel(f"|{p['output'].replace('_', ' ')}| per wind\n[{p['unit']} per m/s]",
+                          fontsize="small")
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize="x-small", ncol=2, loc="center left", bbox_to_anchor=(1.01, 0.5))
+            ax.legend(fontsize="small", ncol=2, loc="center left", bbox_to_anchor=(1.01, 0.5))
         axes[-1].set_xlabel("period 2 pi / omega [s]")
         axes[-1].invert_xaxis()
         fig.suptitle("frequency response from wind-band offsets to the critical parameters")
@@ -158,6 +165,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
         fig = _figure(n, width=10.0, height=2.1)
         axes = fig.subplots(n, 1, sharex=True)
         first = next(iter(datasets.values()))
+        moving = _moving_axes(datasets, position_floor(first))
         for loop, ds in datasets.items():
             color, ls, lw, label = _style(loop)
             t = ds["time"].values
@@ -166,12 +174,13 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
             ship = ds["position"].values[:, 0, :2]
             axes[0].plot(t, z - z[0], color=color, ls=ls, lw=lw, label=label)
             axes[1].plot(t, (s - s[0]) * MPA, color=color, ls=ls, lw=lw, label=label)
-            axes[2].plot(t, ship[:, 0] - ship[0, 0], color=color, ls=ls, lw=lw, label=f"{label}, x")
-            axes[2].plot(t, ship[:, 1] - ship[0, 1], color=color, ls=":", lw=lw, label=f"{label}, y")
-            if has_thrust and "thrust" in ds:
-                f = ds["thrust"].values[:, :2] * 1e-6
-                axes[3].plot(t, f[:, 0], color=color, ls=ls, lw=lw, label=f"{label}, x")
-                axes[3].plot(t, f[:, 1], color=color, ls=":", lw=lw, label=f"{label}, y")
+            for a in moving:
+                style = ls if a == 0 else ":"
+                axes[2].plot(t, ship[:, a] - ship[0, a], color=color, ls=style, lw=lw,
+                             label=f"{label}, {'xy'[a]}")
+                if has_thrust and "thrust" in ds:
+                    axes[3].plot(t, ds["thrust"].values[:, a] * 1e-6, color=color, ls=style, lw=lw,
+                                 label=f"{label}, {'xy'[a]}")
         axes[0].set_ylabel("balloon altitude\ndeviation [m]")
         axes[1].set_ylabel("max long. stress\nincrease [MPa]")
         axes[2].set_ylabel("ship displacement\n[m]")
@@ -185,14 +194,32 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
                     axes[3].axhline(sign * lim, color="k", ls="--", lw=1.0,
                                     label=f"thrust limit +/-{lim:g} MN" if sign > 0 else None)
             floors.append(1e-3)
+        still = [a for a in (0, 1) if a not in moving]
+        if still:  # an axis the ship never moves or pushes along (an in-plane case's y)
+            axes[2].set_title(f"{'/'.join('xy'[a] for a in still)}: no ship motion or thrust change "
+                              "(not drawn)", fontsize="small")
         axes[-1].set_xlabel("time [s]")
         for ax, floor in zip(axes, floors):
             shade_gusts(ax, first)
             ax.grid(alpha=0.3)
-            ax.legend(fontsize="x-small", loc="center left", bbox_to_anchor=(1.01, 0.5))
+            ax.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
             readable(ax, floor_y=floor)
         fig.suptitle(title)
         return _save(fig, path)
+
+
+def _moving_axes(datasets: dict, floor: float) -> list[int]:
+    """The horizontal axes (0: x, 1: y) along which the ship moves by more than ``floor`` [m]
+    or its thrust changes by more than 1 kN in any of ``datasets``."""
+    out = []
+    for a in (0, 1):
+        for ds in datasets.values():
+            r = ds["position"].values[:, 0, a]
+            f = ds["thrust"].values[:, a] if "thrust" in ds else np.zeros(1)
+            if np.ptp(r) > floor or np.ptp(f) > 1e3:
+                out.append(a)
+                break
+    return out
 
 
 def plot_shapes(ds, title: str, path: Path, count: int = 5) -> Path:

@@ -28,7 +28,7 @@ def _figures(study: dict, outdir: Path) -> dict:
     s = study["steady"]
     st = strength_check(study)
     figs = {"stress_profile": P.plot_stress_profile(s["profile"], st["required"],
-                                                    figdir / "steady_stress.png"),
+                                                    figdir / "steady_stress.png", s["allowables"]),
             "sensitivity": P.plot_sensitivity(
                 s["sensitivity"], figdir / "sensitivity.png",
                 {"balloon drag coefficient": s["facts"].get("balloon_drag_coefficient"),
