@@ -387,3 +387,65 @@ def test_long_run_sentence_comes_from_the_step_record():
     line = _long_run({"runs": [{**head, **drifting}]})
     assert "NOT settled (ship drifts 60 m in the last 20 min (allowed 18 m, 5 % of its 360 m peak))" in line
     assert "no closed-loop run" in _long_run({"runs": [dict(head, loop="open")]})
+
+
+def test_hardest_case_for_the_ship_breaks_ties_at_the_thrust_limit():
+    """Many runs reach 100 % thrust: the hardest is then the one saturated longest."""
+    runs = [_run("open"), _run("closed", ship_thrust_fraction=1.0, ship_saturated_fraction=0.1),
+            _run("closed", key="vhatb-y-T480-closed", ship_thrust_fraction=1.0,
+                 ship_saturated_fraction=0.2, ship_speed_fraction=0.9)]
+    line = next(x for x in summary_lines(_study(runs)) if x.startswith("Hardest case"))
+    assert line == ("Hardest case for the ship: vhatb-y-T480-closed, thrust 100 % of the limit "
+                    "(20 % of the samples saturated), speed 90 %")
+
+
+def test_worst_gust_at_the_edge_of_its_search_says_so():
+    from tetherdyn.study.turbulence_section import worst_gust_blocks
+
+    def entry(duration):
+        return {"objective": "stress_increase_Pa", "value": 5e6, "gust_duration_s": duration,
+                "profile": "full", "axis": "x", "placement": {}}
+
+    study = {"worst_gust": {"status": "ok", "durations_s": [11.1, 767.0], "evaluations": 10,
+                            "folder": "w", "worst": {"stress/open": entry(767.0),
+                                                     "stress/closed": entry(21.3)}}}
+    text = " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
+    assert "the worst may lie beyond them: stress/open (767 s)." in text
+    assert "stress/closed" not in text
+    study["worst_gust"]["worst"] = {"stress/closed": entry(21.3)}
+    assert "beyond" not in " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
+
+
+def test_cost_table_names_the_nominal_weighting_and_drops_a_constant_pole_column():
+    from tetherdyn.study.content import cost_blocks
+
+    row = {"case": "vhatb-in-plane-jet", "weighting": "closed", "altitude_reduction_pct": 45.0,
+           "stress_reduction_pct": 46.0, "ship_displacement_m": 199.0, "ship_speed_m_s": 1.45,
+           "ship_acceleration_m_s2": 0.019, "thrust_change_N": 3.84e6, "max_real_pole": -6.09e-5,
+           "margins": "disk 1.35"}
+    rows = [row, dict(row, weighting="cheap-control")]
+    (_, head, table), (_, text) = cost_blocks(rows)
+    assert [r[1] for r in table] == ["nominal", "cheap-control"]
+    assert "max Re(pole) [1/s]" not in head and "Re = -6.09e-05 1/s" in text
+    (_, head, table), = cost_blocks([row, dict(row, max_real_pole=-1e-3)])
+    assert "max Re(pole) [1/s]" in head and table[1][head.index("max Re(pole) [1/s]")] == -1e-3
+
+
+def test_comparison_names_the_swept_drag_and_an_unlimited_thrust():
+    from tetherdyn.control.comparison import UNLIMITED_THRUST
+    from tetherdyn.study.runs_section import comparison_blocks
+
+    study = _study([_run("open"), _run("closed")])
+    study["steady"]["sensitivity"] = {"balloon drag coefficient": [{"value": v} for v in (0.15, 0.2, 0.7)]}
+    study["cost_study"] = []
+    study["cases"][0].update(altitude_reduction_pct=50.0, stress_reduction_pct=50.0)
+    m = {"input": "ideal-motion", "plane": "in-plane", "altitude_reduction_pct": 46.0,
+         "stress_reduction_pct": 51.0, "closed_ship_peak_thrust_N_horizontal": 4.02e6,
+         "max_thrust_N": UNLIMITED_THRUST, "closed_ship_peak_speed_m_s_horizontal": 1.77,
+         "closed_ship_peak_acceleration_m_s2_horizontal": 0.0238,
+         "closed_ship_peak_displacement_m_horizontal": 368.0}
+    study["input_models"] = {"medians": [m, dict(m, input="dp-motion", max_thrust_N=3e6)]}
+    blocks = comparison_blocks(study)
+    assert "balloon drag coefficient swept over 0.15-0.7" in blocks[1][1]
+    table = next(b for b in blocks if b[0] == "table" and b[1][0] == "input model")
+    assert [r[4] for r in table[2]] == ["4.02 / none (motion commanded)", "4.02 / 3"]

@@ -63,6 +63,30 @@ def _figures(study: dict, outdir: Path) -> dict:
     return {k: str(v) for k, v in figs.items()}
 
 
+def cost_blocks(rows: list[dict]) -> list:
+    """The cost-function study's table (the nominal weighting, run as loop "closed", named so);
+    the slowest closed-loop pole gets a column only where the weightings move it."""
+    poles = {f"{r['max_real_pole']:.3g}" for r in rows}
+    head = ["case", "weighting", "altitude red. [%]", "stress red. [%]", "ship displ. [m]",
+            "ship speed [m/s]", "ship acc. [m/s2]", "thrust change [MN]"]
+    table = [[r["case"], "nominal" if r["weighting"] == "closed" else r["weighting"],
+              r["altitude_reduction_pct"], r["stress_reduction_pct"], r["ship_displacement_m"],
+              r["ship_speed_m_s"], r["ship_acceleration_m_s2"], r["thrust_change_N"] * MN]
+             for r in rows]
+    if len(poles) > 1:
+        head.append("max Re(pole) [1/s]")
+        for row, r in zip(table, rows):
+            row.append(r["max_real_pole"])
+    head.append("margins")
+    for row, r in zip(table, rows):
+        row.append(r["margins"])
+    b = [("table", head, table)]
+    if len(poles) == 1:
+        b.append(("p", f"The slowest closed-loop pole is the same for every weighting, Re = "
+                       f"{poles.pop()} 1/s: a mode the weights do not move."))
+    return b
+
+
 def build_report(study: dict, outdir: Path) -> dict:
     """Draw the figures and the 3-D views, write report.md and report.html; returns
     {figure name: path}."""
@@ -137,13 +161,7 @@ def build_report(study: dict, outdir: Path) -> dict:
                                            "from t = 0)."))
     b += [("h", 2, "Cost-function study")]
     if study["cost_study"]:
-        b.append(("table", ["case", "weighting", "altitude red. [%]", "stress red. [%]",
-                            "ship displ. [m]", "ship speed [m/s]", "ship acc. [m/s2]",
-                            "thrust change [MN]", "max Re(pole) [1/s]", "margins"],
-                  [[r["case"], r["weighting"], r["altitude_reduction_pct"], r["stress_reduction_pct"],
-                    r["ship_displacement_m"], r["ship_speed_m_s"], r["ship_acceleration_m_s2"],
-                    r["thrust_change_N"] * MN, r["max_real_pole"], r["margins"]]
-                   for r in study["cost_study"]]))
+        b += cost_blocks(study["cost_study"])
     else:
         b.append(("p", "No cost-function runs in this study."))
     b += comparison_blocks(study)

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from tetherdyn.control.comparison import UNLIMITED_THRUST
 from tetherdyn.study.facts import MN, MPA, system_sentence, weights_sentence
 
 THESIS = {"in-plane": 65.0, "out-of-plane": 90.0}  # %, the thesis's practical controllers
@@ -52,10 +53,14 @@ def effort_table(study: dict) -> list[list]:
 
 def comparison_blocks(study: dict) -> list:
     f = study["steady"]["facts"]
+    swept = {name: [r["value"] for r in rows]
+             for name, rows in study["steady"].get("sensitivity", {}).items()}
+    drag = "; ".join(f"{name} swept over {min(v):g}-{max(v):g} in the sensitivity section"
+                     for name, v in swept.items() if v)
     b = [("h", 2, "Comparison with the thesis"),
          ("p", f"Our system: {system_sentence(f)}. The thesis's chapter 9 parameters are not all "
                "known; ours are documented in the scenario files. Differences to expect: the "
-               "balloon and tether drag (a factor of about 3 of uncertainty in the balloon's), the "
+               f"balloon and tether drag{f' ({drag})' if drag else ''}, the "
                "ship model (mass, damping, thrust limit), the gust set and the LQR weights.")]
     rows = []
     models = study.get("input_models") or {}
@@ -84,7 +89,9 @@ def comparison_blocks(study: dict) -> list:
                             "peak acceleration [m/s2]", "peak displacement [m]"],
                   [[m["input"], m["plane"], _pct(m["altitude_reduction_pct"]),
                     _pct(m["stress_reduction_pct"]),
-                    f"{m['closed_ship_peak_thrust_N_horizontal'] * MN:.3g} / {m['max_thrust_N'] * MN:.3g}",
+                    f"{m['closed_ship_peak_thrust_N_horizontal'] * MN:.3g} / "
+                    + ("none (motion commanded)" if m["max_thrust_N"] >= UNLIMITED_THRUST
+                       else f"{m['max_thrust_N'] * MN:.3g}"),
                     m["closed_ship_peak_speed_m_s_horizontal"],
                     m["closed_ship_peak_acceleration_m_s2_horizontal"],
                     m["closed_ship_peak_displacement_m_horizontal"]] for m in medians]))

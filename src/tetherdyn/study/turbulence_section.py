@@ -14,6 +14,8 @@ from tetherdyn.study.facts import MPA
 from tetherdyn.study.report import fmt
 from tetherdyn.study.turbulence import PEAKS, RETURN_PERIODS
 
+EDGE = 0.01  # a worst duration this close (fraction of the searched span) to a bound is at it
+
 
 def worst_gust_blocks(study: dict) -> list:
     """The search's worst gusts (tetherdyn.study.worst_gust) against the mode periods."""
@@ -29,8 +31,14 @@ def worst_gust_blocks(study: dict) -> list:
     rows = [[k, e["value"] * (MPA if e["objective"] == "stress_increase_Pa" else 1.0), e["gust_duration_s"],
              e["profile"], e["axis"], (e["placement"].get("nearest_mode") or {}).get("period_s", math.nan),
              e["placement"].get("duration_over_period", math.nan)] for k, e in w["worst"].items()]
-    return b + [("table", ["objective/loop", "worst [MPa or m]", "gust [s]", "profile", "axis",
-                           "nearest mode period [s]", "T / period"], rows)]
+    b.append(("table", ["objective/loop", "worst [MPa or m]", "gust [s]", "profile", "axis",
+                        "nearest mode period [s]", "T / period"], rows))
+    edge = [f"{k} ({e['gust_duration_s']:.3g} s)" for k, e in w["worst"].items()
+            if min(abs(e["gust_duration_s"] - lo), abs(e["gust_duration_s"] - hi)) <= EDGE * (hi - lo)]
+    if edge:
+        b.append(("p", f"At the edge of the searched durations, so the worst may lie beyond them: "
+                       f"{', '.join(edge)}."))
+    return b
 
 
 def turbulence_blocks(study: dict, outdir: Path, figs: dict) -> list:

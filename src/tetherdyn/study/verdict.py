@@ -73,6 +73,13 @@ def verdict(study: dict) -> tuple[bool, list[tuple[bool, str]]]:
     return all(c for c, _ in checks), checks
 
 
+def hardest(record: dict) -> tuple:
+    """Order of a run's ship effort: thrust fraction of its limit, then the fraction of
+    samples saturated, then the speed fraction (many runs reach the thrust limit)."""
+    return tuple(record.get(k, 0.0) for k in ("ship_thrust_fraction", "ship_saturated_fraction",
+                                               "ship_speed_fraction"))
+
+
 def summary_lines(study: dict) -> list[str]:
     """The verdict and the governing numbers in plain text (terminal and report summary)."""
     safe, checks = verdict(study)
@@ -92,9 +99,10 @@ def summary_lines(study: dict) -> list[str]:
                      f"in {a['title']}, {_duration(a)}")
     closed = [r for r in effort_rows(study) if r["loop"] == "closed" and "ship_thrust_fraction" in r]
     if closed:
-        h = max(closed, key=lambda r: r["ship_thrust_fraction"])
+        h = max(closed, key=hardest)
         lines.append(f"Hardest case for the ship: {h['key']}, thrust {100 * h['ship_thrust_fraction']:.0f} % "
-                     f"of the limit, speed {100 * h['ship_speed_fraction']:.0f} %")
+                     f"of the limit ({100 * h.get('ship_saturated_fraction', 0.0):.0f} % of the samples "
+                     f"saturated), speed {100 * h['ship_speed_fraction']:.0f} %")
     return lines
 
 
