@@ -119,6 +119,7 @@ def ship_run(nt=41):
 @pytest.fixture
 def figures(monkeypatch):
     """Every Figure a plotting module saves, in order (the file is still written)."""
+    import tetherdyn.plotting.control as control
     import tetherdyn.plotting.linear as linear
     import tetherdyn.plotting.run as base
     import tetherdyn.plotting.ship as ship
@@ -127,7 +128,7 @@ def figures(monkeypatch):
     import tetherdyn.plotting.validation as validation
 
     saved = []
-    for module in (base, linear, ship, statistics, study, validation):
+    for module in (base, control, linear, ship, statistics, study, validation):
         original = module.save_figure
 
         def capture(fig, path, *dpi, _original=original):
@@ -152,7 +153,8 @@ def assert_axes_read_right(fig):
     for ax in plotted:
         ylabel = ax.get_ylabel() or next((a.get_ylabel() for a in fig.axes
                                           if a.get_shared_y_axes().joined(a, ax) and a.get_ylabel()), "")
-        assert re.search(r"\[.+\]", ylabel), f"no unit in y label {ylabel!r}"
+        named = any(re.search(r"[a-df-z]", t.get_text()) for t in ax.get_yticklabels())  # categories
+        assert named or re.search(r"\[.+\]", ylabel), f"no unit in y label {ylabel!r}"
         xlabel = ax.get_xlabel() or next((a.get_xlabel() for a in fig.axes
                                           if a.get_shared_x_axes().joined(a, ax) and a.get_xlabel()), "")
         assert re.search(r"\[.+\]", xlabel), f"no unit in x label {xlabel!r}"
@@ -195,6 +197,10 @@ def test_responses_are_drawn_as_changes_in_metres_and_noise_is_not_magnified(tmp
     shape = figures[0].axes[0]
     assert shape.get_aspect() == 1.0 and "true scale" in shape.get_xlabel()
     assert figures[0].axes[1].get_xlabel() == "x deflection from t = 0 [m]"
+    # a plane without motion says so; a coordinate that starts at 0 carries no "- 0 m"
+    assert "no y deflection" in " ".join(text.get_text() for text in figures[1].axes[1].texts)
+    assert not figures[0].axes[1].texts
+    assert y_ax.get_ylabel() == "y [m]"
 
 
 def test_gust_window_is_shaded_and_ship_limits_are_drawn(tmp_path, figures):
@@ -208,6 +214,8 @@ def test_gust_window_is_shaded_and_ship_limits_are_drawn(tmp_path, figures):
     limits = sorted(round(line.get_ydata()[0], 9) for line in thrust_ax.lines
                     if line.get_transform() != thrust_ax.transData)
     assert limits == [-2.0, 2.0]  # the scenario's 2 MN, not the default 3 MN
+    labels = [line.get_label() for ax in ship.axes[1:] for line in ax.lines]
+    assert "speed limit +/-1.5 m/s" in labels and "thrust limit +/-2 MN" in labels
     assert "thrust at its limit" in thrust_ax.get_title()
     assert any(p.get_label() == "gust window" for p in thrust_ax.patches)
 
@@ -241,9 +249,13 @@ def _profile():
 def test_study_figures_read_right(tmp_path, figures):
     import tetherdyn.plotting.study as P
 
-    P.plot_stress_profile(_profile(), 3.0, tmp_path / "a.png")
+    P.plot_stress_profile(_profile(), 3.0, tmp_path / "a.png",
+                          {"axial_tension": 840e6, "hoop_tension": 560e6})
     required = [line for line in figures[-1].axes[1].lines if line.get_transform() != figures[-1].axes[1].transData]  # noqa: E501
     assert required and required[0].get_xdata()[0] == 3.0  # the ratio the verdict uses
+    stress = figures[-1].axes[0]  # each tensile allowable over the required ratio
+    assert sorted(line.get_xdata()[0] for line in stress.lines if line.get_transform() != stress.transData) \
+        == pytest.approx([560 / 3, 840 / 3])
     rows = [{"value": v, "balloon_altitude_m": 19990.0 + 10 * v, "downwind_offset_m": 1500 + 400 * v,
              "top_tension_N": 1.16e7 + 1e4 * v, "max_longitudinal_stress_Pa": 4.92e8 + 1e6 * v,
              "min_strength_ratio": 1.5} for v in (0.15, 0.2, 0.45)]
@@ -256,6 +268,9 @@ def test_study_figures_read_right(tmp_path, figures):
     ds = ship_run()
     P.plot_time_histories({"open": ds, "closed": ds}, "t", tmp_path / "d.png",
                           {"ship_max_thrust_N": 2e6})
+    history = figures[-1].axes  # the cross-wind axis never moves: not drawn, and said so
+    assert not any(line.get_label().endswith(", y") for ax in history for line in ax.lines)
+    assert history[2].get_title().startswith("y: no ship motion")
     P.plot_shapes(ds, "s", tmp_path / "e.png")
     P.plot_reductions([{"label": "a", "altitude_reduction_pct": 50.0, "stress_reduction_pct": 40.0}],
                       {"in-plane": 65.0}, tmp_path / "f.png")
@@ -282,6 +297,7 @@ def test_decay_envelope_is_drawn_at_full_size(tmp_path, figures):
     np.testing.assert_allclose(amp, np.abs(decay.extremum_values - 0.1), rtol=1e-6)
     plot_decay_record(t, x, decay, tmp_path / "decay.png", "decay")
     assert_axes_read_right(figures[-1])
+    assert figures[-1].axes[0].get_ylabel() == "displacement [record's unit]"  # any unit, not m
 
 
 def test_steady_and_mode_figures_read_right(tmp_path, figures):
@@ -334,3 +350,101 @@ def test_statistics_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+    # a bootstrap band that runs away (upper bound 1e20 times the level) does not set the axis:
+    # the peaks and the fitted levels do
+    import dataclasses
+
+    wild = {k: dataclasses.replace(f, upper=f.upper * 1e20) for k, f in fits.items()}
+    ps.plot_extremes(samples, wild, "stress increase", "MPa", 1e-6, tmp_path / "w.png")
+    top = max(float(np.max(v)) for v in samples.values()) * 1e-6
+    assert figures[-1].axes[1].get_ylim()[1] < 3 * top
+
+
+def test_mode_figure_draws_the_listed_modes_each_scaled_to_one(tmp_path, figures, capsys):
+    """`modes --count K --plot` draws the modes its table lists (not every mode searched), in
+    the table's order, each drawn component with a largest |value| of 1."""
+    import json
+
+    from scenario_factory import tethered_balloon
+    from tetherdyn.cli import main
+    from tetherdyn.plotting.linear import plot_modes
+    from tetherdyn.solvers.modes import modes
+
+    sc = tethered_balloon(environment={"wind": {"profile": "uniform", "speed": 3.0}},
+                          tether={"elements": 6, "drag_coefficient": 1.2})
+    ms = modes(sc, 12)
+    plot_modes(ms, tmp_path, [3, 1])
+    shown = [ax for ax in figures[-1].axes if ax.get_visible()]
+    assert [ax.get_title().split(":")[0] for ax in shown] == ["3", "1"]
+    for ax in shown:
+        assert np.max(np.abs(ax.lines[-1].get_xdata())) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="mode number"):
+        plot_modes(ms, tmp_path, [len(ms.labels) + 1])
+    assert main(["modes", "lab-balloon", "--count", "2", "--wind", "design", "--json",
+                 "--plot", str(tmp_path / "cli")]) == 0
+    table = json.loads(capsys.readouterr().out)["design wind"]
+    listed = [row["mode"] for rows in table["oscillatory"].values() for row in rows]
+    listed += [row["mode"] for row in table["real"]]
+    drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
+    assert [int(ax.get_title().split(":")[0]) for ax in drawn] == listed
+
+
+def test_validation_figures_read_right(tmp_path, figures):
+    """Every fast validation case's figure and a linear-vs-nonlinear one: units in the labels
+    ([-] for a ratio), no offsets, every point inside the axes, every legend inside its axes;
+    the response difference in % of its peak, against its
+    tolerance band."""
+    from tetherdyn.plotting.validation import plot_responses
+    from tetherdyn.validation import CaseResult, Check, cases, run_cases
+
+    results = run_cases([name for name, case in cases().items() if case.fast], plots_dir=tmp_path)
+    t = np.linspace(0.0, 40.0, 401)
+    bump = np.exp(-((t - 9.0) / 3.0) ** 2)
+    responses = CaseResult("linear-vs-nonlinear", "small gust",
+                           [Check("max |linear - nonlinear| / peak, balloon_x", 0.0, 1e-4, 3e-3,
+                                  relative=False)],
+                           data={"time": t, "outputs": ["balloon_x"], "nonlinear": (0.04 * bump)[:, None],
+                                 "linear": (0.04 * bump * (1 + 1e-4 * t / 40))[:, None]})
+    plot_responses(responses, tmp_path / "responses.png")
+    assert len(figures) == sum(1 for r in results if r.plots) + 1
+    for fig in figures:
+        assert_axes_read_right(fig)
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            legend = ax.get_legend()
+            if legend is not None:
+                box, frame = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+                assert frame.x0 - 1 <= box.x0 and box.x1 <= frame.x1 + 1, ax.get_title()
+    diff = figures[-1].axes[1]
+    assert diff.get_ylabel() == "difference / peak [%]"
+    assert "balloon x" in figures[-1].axes[0].get_ylabel()
+    bands = sorted(line.get_ydata()[0] for line in diff.lines if line.get_transform() != diff.transData)
+    assert bands == pytest.approx([-0.3, 0.3])
+
+
+def test_control_figures_read_right(tmp_path, figures):
+    """`control --plots`: units, no offsets, points inside the axes; a frequency response
+    never spans more than DYNAMIC_RANGE below its panel's peak (the cross-wind lean's 1e-18
+    round-off was drawn)."""
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.plotting.common import DYNAMIC_RANGE
+    from tetherdyn.plotting.control import plot_frequency_responses, plot_poles, plot_tradeoff
+    from tetherdyn.scenarios.loader import load_scenario
+
+    lm, design = design_for_scenario(load_scenario("vhatb-ship", {"tether.elements": 10}))
+    plot_frequency_responses(lm, design, tmp_path)
+    plot_poles(design, tmp_path)
+    rows = [{"weight": "q", "value": v, "in-plane_thrust_change_N": 1e6 * v,
+             "out-of-plane_thrust_change_N": 2e6 * v, "in-plane_altitude_reduction_pct": 30 * v,
+             "in-plane_stress_reduction_pct": 20 * v, "out-of-plane_lean_reduction_pct": 40 * v}
+            for v in (0.5, 1.0, 1.5)]
+    plot_tradeoff(rows, tmp_path, 3e6)
+    assert len(figures) == 3
+    for fig in figures:
+        assert_axes_read_right(fig)
+    for ax in figures[0].axes:
+        magnitudes = np.concatenate([line.get_ydata() for line in ax.lines])
+        shown = magnitudes[np.isfinite(magnitudes)]
+        assert shown.min() >= DYNAMIC_RANGE * shown.max() * (1 - 1e-12)
+        assert "_" not in ax.get_ylabel()
