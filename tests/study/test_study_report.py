@@ -141,6 +141,22 @@ def test_verdict_fails_on_the_ship_or_a_run_cut_short(change, words):
     assert len(failed) == 1 and words in failed[0], failed
 
 
+def test_verdict_checks_the_turbulence_peaks():
+    """The largest turbulent peak stress increase of each loop enters the strength check like
+    a gust's: a calm one passes, one that brings R below 3 fails, by hand from Tsai-Hill."""
+    study = _study([_run("open"), _run("closed")])
+    study["turbulence"] = {"loops": {loop: {"runs": 20, "duration_s": 1200.0,
+                                            "stress_increase_Pa": {"max": peak}}
+                                     for loop, peak in (("open", 120.0 * MPA), ("closed", 1.0 * MPA))}}
+    safe, checks = verdict(study)
+    failed = [text for ok, text in checks if not ok]
+    r = 1 / math.sqrt((320 / 840) ** 2 - 320 * 100 / 840**2 + (100 / 560) ** 2)
+    assert r < 3 and not safe and len(failed) == 1
+    assert failed[0] == (f"open-loop turbulence (largest peak of 20 runs of 1200 s, +120.00 MPa): "
+                         f"strength ratio {r:.2f} (required: at least 3)")
+    assert any(ok and t.startswith("closed-loop turbulence") for ok, t in checks)
+
+
 def test_verdict_fails_on_strength():
     safe, checks = verdict(_study([_run("open"), _run("closed")], increase=300 * MPA))
     assert not safe and any("open-loop worst gust" in t for ok, t in checks if not ok)

@@ -12,7 +12,9 @@ from tetherdyn.study.strength import governing
 
 
 def strength_check(study: dict) -> dict:
-    """Steady and worst-gust Tsai-Hill strength ratios (:mod:`.strength`), open and closed loop."""
+    """Steady, worst-gust and turbulence Tsai-Hill strength ratios (:mod:`.strength`), open and
+    closed loop; turbulence with the largest peak stress increase of its runs (``turbulence``
+    by loop, when the study ran them)."""
     s = study["steady"]
     allow = WallAllowables(**s["allowables"])
     prof = s["profile"]
@@ -28,6 +30,14 @@ def strength_check(study: dict) -> dict:
                      "shape": worst.get("shape"),
                      "increase_Pa": worst[f"{loop}_stress_increase_Pa"],
                      "altitude_m": float(prof["altitude_m"][g["index"]])}
+    for loop, entry in study.get("turbulence", {}).get("loops", {}).items():
+        peak = entry.get("stress_increase_Pa", {}).get("max")
+        if peak is None:
+            continue
+        g = governing(prof["longitudinal_Pa"], prof["hoop_Pa"], allow, peak)
+        out.setdefault("turbulence", {})[loop] = {
+            **g, "increase_Pa": peak, "runs": entry["runs"], "duration_s": entry["duration_s"],
+            "altitude_m": float(prof["altitude_m"][g["index"]])}
     return out
 
 

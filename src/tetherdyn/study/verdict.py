@@ -38,6 +38,11 @@ def _checks(study: dict) -> list[tuple[bool, str]]:
                            f"{loop}-loop worst gust ({g['case']}, {_duration(g)}, "
                            f"+{g['increase_Pa'] * MPA:.2f} MPa): strength ratio "
                            f"{g['strength_ratio']:.2f} (required: at least {req:g})"))
+    for loop, g in st.get("turbulence", {}).items():
+        checks.append((g["strength_ratio"] >= req,
+                       f"{loop}-loop turbulence (largest peak of {g['runs']} runs of "
+                       f"{g['duration_s']:.0f} s, +{g['increase_Pa'] * MPA:.2f} MPa): strength ratio "
+                       f"{g['strength_ratio']:.2f} (required: at least {req:g})"))
     rows = study["cases"]
     checks.append((len(_completed(rows)) == len(rows),
                    f"{len(_completed(rows))} of {len(rows)} open-loop cases completed"))
