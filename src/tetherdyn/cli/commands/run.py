@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 from typing import Any, Optional
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json, print_rows, say, warn
 from tetherdyn.cli.options import (
     add_scenario_arguments,
@@ -58,12 +59,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace, scenario, out: Path, progress: RunProgress) -> int:
     """cmd_run once the input is checked: the bar is drawn first, then the solver loaded."""
     progress.start(scenario.simulation.duration)
-    from tetherdyn.control.run_scenario import run
-    from tetherdyn.io.checkpoint import checkpoint_path, failed_path, read_checkpoint
-    from tetherdyn.io.results import write_dataset
-    from tetherdyn.jit_cache import CHAIN_KERNELS, RUN_KERNELS
-    from tetherdyn.scenarios.loader import scenario_to_toml
-    from tetherdyn.scenarios.schema.tether import TetherModel
+    with interrupts.deferred():  # a Ctrl-C inside a library's import stops the run after it
+        from tetherdyn.control.run_scenario import run
+        from tetherdyn.io.checkpoint import checkpoint_path, failed_path, read_checkpoint
+        from tetherdyn.io.results import write_dataset
+        from tetherdyn.jit_cache import CHAIN_KERNELS, RUN_KERNELS
+        from tetherdyn.scenarios.loader import scenario_to_toml
+        from tetherdyn.scenarios.schema.tether import TetherModel
 
     announce_compile(CHAIN_KERNELS if scenario.tether.model is TetherModel.inextensible else RUN_KERNELS,
                      progress.say)
