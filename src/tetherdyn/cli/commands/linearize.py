@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json, print_rows
 from tetherdyn.cli.options import (
     add_scenario_arguments,
@@ -37,12 +38,13 @@ def cmd_linearize(args: argparse.Namespace) -> int:
 
 def _linearize(args: argparse.Namespace, scenario, out, phase: Phases) -> int:
     """cmd_linearize once the input is checked (``--method both`` against the model first)."""
-    import numpy as np
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        import numpy as np
 
-    from tetherdyn.jit_cache import MODEL_KERNELS
-    from tetherdyn.model.build import build_model
-    from tetherdyn.solvers.linearize import compare, linearize
-    from tetherdyn.solvers.steady import has_closed_form, solve_steady
+        from tetherdyn.jit_cache import MODEL_KERNELS
+        from tetherdyn.model.build import build_model
+        from tetherdyn.solvers.linearize import compare, linearize
+        from tetherdyn.solvers.steady import has_closed_form, solve_steady
 
     model = build_model(scenario)
     closed = has_closed_form(model)

@@ -5,6 +5,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json
 from tetherdyn.cli.options import (
     add_scenario_arguments,
@@ -72,8 +73,9 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
 def _modes(args, scenario, conditions, outs: dict, plot_dir: Path | None, phase: Phases) -> int:
     """cmd_modes once the input is checked."""
-    from tetherdyn.jit_cache import MODEL_KERNELS
-    from tetherdyn.solvers.modes import mode_tables, modes
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        from tetherdyn.jit_cache import MODEL_KERNELS
+        from tetherdyn.solvers.modes import mode_tables, modes
 
     announce_compile(MODEL_KERNELS)
     doc: dict = {"scenario": scenario.name}

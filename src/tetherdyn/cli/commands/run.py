@@ -59,7 +59,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace, scenario, out: Path, progress: RunProgress) -> int:
     """cmd_run once the input is checked: the bar is drawn first, then the solver loaded."""
     progress.start(scenario.simulation.duration)
-    with interrupts.deferred():  # a Ctrl-C inside a library's import stops the run after it
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
         from tetherdyn.control.run_scenario import run
         from tetherdyn.io.checkpoint import checkpoint_path, failed_path, read_checkpoint
         from tetherdyn.io.results import write_dataset

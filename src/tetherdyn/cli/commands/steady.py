@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json, print_rows, say
 from tetherdyn.cli.options import (
     about_option,
@@ -60,9 +61,10 @@ def cmd_steady(args: argparse.Namespace) -> int:
 
 def _steady(args: argparse.Namespace, scenario, plot_dir: Path | None, phase: Phases) -> int:
     """cmd_steady once the input is checked."""
-    from tetherdyn.analysis.steady_report import initial_guess, length_for_altitude, steady_state
-    from tetherdyn.jit_cache import MODEL_KERNELS
-    from tetherdyn.model.build import build_model
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        from tetherdyn.analysis.steady_report import initial_guess, length_for_altitude, steady_state
+        from tetherdyn.jit_cache import MODEL_KERNELS
+        from tetherdyn.model.build import build_model
 
     announce_compile(MODEL_KERNELS)
     model = build_model(scenario)
