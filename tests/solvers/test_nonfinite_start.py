@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 import signal
 import subprocess
 import sys
@@ -139,16 +140,19 @@ def test_chunks_are_bounded_by_work():
 
 
 def test_ctrl_c_stops_a_long_native_run(tmp_path):
-    """SIGINT during a long compiled integration: exit 130, no result file, no temp file."""
+    """SIGINT during a long compiled integration: exit 130, no result file, no temp file.
+    (The bar is drawn before the libraries load; the signal waits until it has moved.)"""
     out = tmp_path / "long.nc"
-    proc = subprocess.Popen([*TD, "run", "lab-balloon", "--duration", "100000", "--set",
-                             "simulation.output_interval=1.0", "--out", str(out)],
+    proc = subprocess.Popen([*TD, "run", "lab-balloon", "--duration", "1e7", "--set",
+                             "simulation.output_interval=100.0", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         seen = ""
         deadline = time.monotonic() + 600
-        while "%" not in seen and time.monotonic() < deadline:  # the progress bar has started
-            seen += proc.stderr.read(1)
+        while not re.search(r"\| *[1-9][0-9.]*/", seen) and time.monotonic() < deadline:
+            char = proc.stderr.read(1)
+            assert char, f"the run ended before its bar moved: {seen}"
+            seen += char
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=60)
     finally:

@@ -17,12 +17,11 @@ when interrupted (130 Ctrl-C, 143 SIGTERM). Messages go to stderr, one line each
 """
 from __future__ import annotations
 
-import contextlib
 import os
 import signal
-import threading
-from typing import Iterator, Optional, Sequence
+from typing import Optional, Sequence
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import say
 from tetherdyn.cli.parser import TRACEBACK_ENV, build_parser
 from tetherdyn.errors import ScenarioError, TetherdynError
@@ -51,33 +50,13 @@ def exit_code(exc: BaseException) -> int:
     return EXIT_INTERNAL
 
 
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[list[signal.Signals]]:
-    """While a command runs, SIGTERM stops it like Ctrl-C (a KeyboardInterrupt: workers are
-    ended, finished results kept); yields a list that holds the signal once it came."""
-    received: list[signal.Signals] = []
-    if threading.current_thread() is not threading.main_thread():
-        yield received
-        return
-
-    def handler(signum, frame):
-        received.append(signal.Signals(signum))
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield received
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the CLI with ``argv`` (default ``sys.argv[1:]``); returns the exit code (module
     docstring). A KeyboardInterrupt's message, if any, says what was kept."""
     for name, value in BLAS_THREADS.items():
         os.environ.setdefault(name, value)
     args = None
-    with _sigterm_as_interrupt() as received:
+    with interrupts.watch() as received:
         try:
             parser = build_parser()
             try:
@@ -86,12 +65,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else EXIT_BAD_INPUT)
             if not hasattr(args, "json"):
                 args.json = False
-            return args._command.run(args)
+            code = args._command.run(args)
+            interrupts.check()  # a signal swallowed on the way (tetherdyn.cli.interrupts)
+            return code
         except KeyboardInterrupt as exc:
             sig = received[0] if received else signal.SIGINT
             say(f"interrupted by {sig.name}" + (f": {exc}" if str(exc) else ""))
             return 128 + sig
         except Exception as exc:  # noqa: BLE001 (every exception ends here, as an exit code)
+            if received:  # an error in the wake of a signal (e.g. a half-loaded module)
+                say(f"interrupted by {received[0].name}")
+                return 128 + received[0]
             code = exit_code(exc)
             if code != EXIT_INTERNAL:
                 say(f"error: {_os_error_text(exc) if isinstance(exc, OSError) else exc}")

@@ -9,6 +9,7 @@ import threading
 import time
 from typing import Any, Callable, Optional, Sequence
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import PROG, say
 
 BAR_INTERVAL = 0.5  # s between redraws of a bar
@@ -70,6 +71,7 @@ class RunProgress:
                 bar.refresh()
 
     def __call__(self, t: float, t_end: float) -> None:
+        interrupts.check()  # between chunks of the integration: a signal swallowed before acts now
         if not self.enabled:
             return
         if self.bar is None:
@@ -129,6 +131,7 @@ class Phases:
 
     def detail(self, text: str) -> None:
         """A step inside the current phase."""
+        interrupts.check()
         self.last = time.perf_counter()
         say(f"[{self.count}] {text} ({self.elapsed():.1f} s so far)")
 
@@ -153,6 +156,7 @@ class Items:
         phases.quiet = self.bar is not None
 
     def __call__(self, text: str) -> None:
+        interrupts.check()
         if self.bar is not None:
             if self.count:
                 self.bar.update()

@@ -5,6 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import format_table, print_json
 from tetherdyn.cli.options import (
     add_scenario_arguments,
@@ -118,16 +119,17 @@ def cmd_control(args: argparse.Namespace) -> int:
     out = check_output("--out", args.out or default_output(scenario.name, "-lqr.nc"), default=args.out is None)
     if args.plots:
         check_output("--plots", args.plots, folder=True)
-    from tetherdyn.control.design import design_for_scenario
-    from tetherdyn.control.design_io import save_design
-    from tetherdyn.control.margins import design_margins
-    from tetherdyn.control.performance import SampledPlant, linear_gust_table
-    from tetherdyn.jit_cache import MODEL_KERNELS
-    from tetherdyn.model.build import build_model
-    from tetherdyn.scenarios.loader import scenario_to_toml
-    from tetherdyn.scenarios.schema.control import Control
-    from tetherdyn.solvers.linearize import linearize
-    from tetherdyn.solvers.steady import solve_steady
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        from tetherdyn.control.design import design_for_scenario
+        from tetherdyn.control.design_io import save_design
+        from tetherdyn.control.margins import design_margins
+        from tetherdyn.control.performance import SampledPlant, linear_gust_table
+        from tetherdyn.jit_cache import MODEL_KERNELS
+        from tetherdyn.model.build import build_model
+        from tetherdyn.scenarios.loader import scenario_to_toml
+        from tetherdyn.scenarios.schema.control import Control
+        from tetherdyn.solvers.linearize import linearize
+        from tetherdyn.solvers.steady import solve_steady
 
     announce_compile(MODEL_KERNELS)
     control = scenario.control or Control()

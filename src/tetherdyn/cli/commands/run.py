@@ -88,6 +88,7 @@ def _run(args: argparse.Namespace, scenario, out: Path, progress: RunProgress) -
     wall = time.perf_counter() - start
 
     written = None
+    interrupts.check()  # a signal that library code swallowed: stop before writing
     if result is not None and getattr(result, "dataset", None) is not None:
         written = write_dataset(result.dataset, failed_path(out) if failure is not None else out)
         if failure is None:

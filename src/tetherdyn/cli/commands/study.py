@@ -5,6 +5,7 @@ import argparse
 import os
 from pathlib import Path
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json, say
 from tetherdyn.cli.options import check_output, output_path
 from tetherdyn.cli.registry import command
@@ -31,8 +32,9 @@ def cmd_study(args: argparse.Namespace) -> int:
         raise ScenarioError(f"--workers = {workers}: must be at least 1")
     out = check_output("--out", args.out or Path("results") / f"{args.study}-study", folder=True,
                        default=args.out is None)
-    from tetherdyn.study.runner import Interrupted
-    from tetherdyn.study.vhatb import run_study
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        from tetherdyn.study.runner import Interrupted
+        from tetherdyn.study.vhatb import run_study
 
     try:  # Ctrl-C and SIGTERM (tetherdyn.cli.main) end the workers and keep the finished runs
         study = run_study(out, quick=args.quick, workers=workers, progress=not args.no_progress)

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json
 from tetherdyn.cli.options import (
     add_scenario_arguments,
@@ -75,10 +76,11 @@ def sweep_points(args: argparse.Namespace) -> list[dict]:
 
 @command("sweep", "run a scenario over a grid, Latin hypercube or list of key values (on Dask)", _arguments)
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from tetherdyn.scenarios.loader import parse_override  # noqa: PLC0415 (start-up)
-    from tetherdyn.sweep import spec  # noqa: PLC0415
-    from tetherdyn.sweep.execute import ClusterOptions, Interrupted, run_sweep  # noqa: PLC0415
-    from tetherdyn.sweep.store import Store  # noqa: PLC0415
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        from tetherdyn.scenarios.loader import parse_override  # noqa: PLC0415 (start-up)
+        from tetherdyn.sweep import spec  # noqa: PLC0415
+        from tetherdyn.sweep.execute import ClusterOptions, Interrupted, run_sweep  # noqa: PLC0415
+        from tetherdyn.sweep.store import Store  # noqa: PLC0415
 
     base = load_from_args(args)  # the base scenario and --set checked first
     points = sweep_points(args)

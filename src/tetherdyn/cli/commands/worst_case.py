@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from tetherdyn.cli import interrupts
 from tetherdyn.cli.commands.sweep import add_cluster_arguments
 from tetherdyn.cli.format import print_json
 from tetherdyn.cli.options import add_scenario_arguments, check_output, default_output, load_from_args
@@ -93,10 +94,11 @@ def _setup(args: argparse.Namespace, scenario):
 @command("worst-case", "search the worst 1-cos gust (duration, profile, axis, loop) for stress and altitude",
          _arguments)
 def cmd_worst_case(args: argparse.Namespace) -> int:
-    from tetherdyn.io.results import write_json_atomic  # noqa: PLC0415 (start-up)
-    from tetherdyn.sweep.execute import ClusterOptions, Progress, Runner, dask_client  # noqa: PLC0415
-    from tetherdyn.sweep.store import Store  # noqa: PLC0415
-    from tetherdyn.sweep.worst import find_worst, write_search  # noqa: PLC0415
+    with interrupts.deferred():  # Ctrl-C inside a library import acts after it
+        from tetherdyn.io.results import write_json_atomic  # noqa: PLC0415 (start-up)
+        from tetherdyn.sweep.execute import ClusterOptions, Progress, Runner, dask_client  # noqa: PLC0415
+        from tetherdyn.sweep.store import Store  # noqa: PLC0415
+        from tetherdyn.sweep.worst import find_worst, write_search  # noqa: PLC0415
 
     scenario = load_from_args(args)
     out = check_output("--out", args.out or default_output(scenario.name, "-worst"), folder=True,
