@@ -418,18 +418,22 @@ def test_hardest_case_for_the_ship_breaks_ties_at_the_thrust_limit():
 def test_worst_gust_at_the_edge_of_its_search_says_so():
     from tetherdyn.study.turbulence_section import worst_gust_blocks
 
-    def entry(duration):
+    def entry(duration, span, bound=None):
         return {"objective": "stress_increase_Pa", "value": 5e6, "gust_duration_s": duration,
-                "profile": "full", "axis": "x", "placement": {}}
+                "profile": "full", "axis": "x", "placement": {}, "searched_durations_s": span,
+                "at_bound": bound}
 
     study = {"worst_gust": {"status": "ok", "durations_s": [11.1, 767.0], "evaluations": 10,
-                            "folder": "w", "worst": {"stress/open": entry(767.0),
-                                                     "stress/closed": entry(21.3)}}}
+                            "folder": "w", "worst": {"stress/open": entry(2567.0, [11.1, 2567.0], "upper"),
+                                                     "stress/closed": entry(21.3, [11.1, 767.0])}}}
     text = " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
-    assert "the worst may lie beyond them: stress/open (767 s)." in text
+    assert "Searched beyond the range: stress/open over 11.1-2.57e+03 s." in text
+    assert "may lie beyond it (the response still grows with the duration there): " \
+           "stress/open (2.57e+03 s, the upper end)." in text
     assert "stress/closed" not in text
-    study["worst_gust"]["worst"] = {"stress/closed": entry(21.3)}
-    assert "beyond" not in " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
+    study["worst_gust"]["worst"] = {"stress/closed": entry(21.3, [11.1, 767.0])}
+    text = " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
+    assert "beyond" not in text and "end of the extended" not in text
 
 
 def test_cost_table_names_the_nominal_weighting_and_drops_a_constant_pole_column():

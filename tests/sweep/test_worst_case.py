@@ -110,6 +110,41 @@ def test_search_picks_the_combination_that_resonates_hardest():
     assert found["value"] == pytest.approx(truth[best][1], rel=1e-3)
 
 
+def test_search_follows_a_maximum_beyond_the_range():
+    """An oscillator whose resonance (~300 s) lies above the searched range (5-200 s): the
+    grid is extended past its upper end until the maximum is inside, and the worst found is
+    the brute-force maximum over the extended range, not the range's end."""
+    space = worst.SearchSpace((5.0, 200.0), (worst.Profile("p", 1.0),), axes=("x",), coarse=8,
+                              refine=1, max_evaluations=12, xtol=0.005)
+    result = worst.search(space, Oscillators({("p", "x"): (300.0, 0.05)}))
+    found = result.worst["stress/open"]
+    lo, hi = found["searched_durations_s"]
+    assert lo == 5.0 and hi > 300.0 and found["at_bound"] is None
+    T_star, peak_star = brute_force(300.0, 5.0, hi, 0.05)
+    assert found["gust_duration_s"] == pytest.approx(T_star, rel=0.02) and T_star > 200.0
+    assert found["value"] == pytest.approx(peak_star, rel=1e-3)
+    assert any(r["stage"] == "extend" for r in result.rows())
+
+
+def test_a_response_still_growing_at_the_last_extension_is_flagged_at_the_bound():
+    """A quasi-static rise (the peak grows with T without end): exactly ``extend`` points are
+    added beyond the range, each the grid ratio further, and the worst is flagged at the bound;
+    with ``extend = 0`` the range is kept."""
+    def evaluate(candidates):
+        return [{"stress_increase_Pa": 1.0 - math.exp(-c.duration / 1e3), "altitude_deviation_m": 1.0}
+                for c in candidates]
+
+    for extend in (0, 2):
+        space = worst.SearchSpace((10.0, 100.0), (worst.Profile("p", 1.0),), axes=("x",), coarse=5,
+                                  refine=1, max_evaluations=6, extend=extend)
+        result = worst.search(space, evaluate)
+        found = result.worst["stress/open"]
+        assert found["at_bound"] == "upper"
+        assert found["searched_durations_s"][1] == pytest.approx(100.0 * space.ratio() ** extend)
+        assert found["gust_duration_s"] == pytest.approx(found["searched_durations_s"][1])
+        assert sum(r["stage"] == "extend" for r in result.rows()) == extend  # the flat altitude adds none
+
+
 def test_failed_evaluations_are_kept_but_never_the_worst():
     def evaluate(candidates):
         return [{"stress_increase_Pa": math.nan, "altitude_deviation_m": math.nan, "status": "failed"}

@@ -14,30 +14,35 @@ from tetherdyn.study.facts import MPA
 from tetherdyn.study.report import fmt
 from tetherdyn.study.turbulence import PEAKS, RETURN_PERIODS
 
-EDGE = 0.01  # a worst duration this close (fraction of the searched span) to a bound is at it
-
 
 def worst_gust_blocks(study: dict) -> list:
-    """The search's worst gusts (tetherdyn.study.worst_gust) against the mode periods."""
+    """The search's worst gusts (tetherdyn.study.worst_gust) against the mode periods, and
+    where the search went beyond its range or stopped at a bound of it."""
     w = study.get("worst_gust", {})
     b = [("h", 2, "Worst gust, searched")]
     if w.get("status") != "ok":
         return b + [("p", f"Not available: {w.get('status', 'not run')}.")]
     lo, hi = w["durations_s"]
     b.append(("p", f"1-cos gusts of {lo:.3g}-{hi:.3g} s (half the shortest to twice the longest relevant "
-                   f"mode period) over the case bands, both axes and loops: a coarse sweep refined by a "
-                   f"bounded optimiser, {w['evaluations']} runs (`{w['folder']}`). The governing strength "
-                   "check above takes the larger of this and the gust set."))
+                   f"mode period) over the case bands, both axes and loops: a coarse sweep, extended past "
+                   f"an end of the range where a maximum lay there, refined by a bounded optimiser, "
+                   f"{w['evaluations']} runs (`{w['folder']}`). The governing strength check above takes "
+                   "the larger of this and the gust set."))
     rows = [[k, e["value"] * (MPA if e["objective"] == "stress_increase_Pa" else 1.0), e["gust_duration_s"],
              e["profile"], e["axis"], (e["placement"].get("nearest_mode") or {}).get("period_s", math.nan),
              e["placement"].get("duration_over_period", math.nan)] for k, e in w["worst"].items()]
     b.append(("table", ["objective/loop", "worst [MPa or m]", "gust [s]", "profile", "axis",
                         "nearest mode period [s]", "T / period"], rows))
-    edge = [f"{k} ({e['gust_duration_s']:.3g} s)" for k, e in w["worst"].items()
-            if min(abs(e["gust_duration_s"] - lo), abs(e["gust_duration_s"] - hi)) <= EDGE * (hi - lo)]
+    spans = {k: e["searched_durations_s"] for k, e in w["worst"].items()
+             if e["searched_durations_s"] != [lo, hi]}
+    if spans:
+        b.append(("p", "Searched beyond the range: " + ", ".join(
+            f"{k} over {a:.3g}-{z:.3g} s" for k, (a, z) in spans.items()) + "."))
+    edge = [f"{k} ({e['gust_duration_s']:.3g} s, the {e['at_bound']} end)" for k, e in w["worst"].items()
+            if e["at_bound"]]
     if edge:
-        b.append(("p", f"At the edge of the searched durations, so the worst may lie beyond them: "
-                       f"{', '.join(edge)}."))
+        b.append(("p", "Still at an end of the extended search, so the worst may lie beyond it (the "
+                       f"response still grows with the duration there): {', '.join(edge)}."))
     return b
 
 

@@ -6,7 +6,9 @@ both axes, open loop and (when control is available) the nominal closed loop, fo
 duration from half the shortest to twice the longest period of the relevant modes
 (:func:`tetherdyn.sweep.worst.relevant_modes`: down to the axial mode near 22 s). Its runs
 are stored in ``<out>/worst-gust/`` like any sweep, so an interrupted study resumes them.
-``quick`` keeps it short: a coarser grid, one refinement of few runs.
+The full search extends the range by up to two grid points past an end where a maximum lies
+(to about 3.3x its top); ``quick`` keeps it short: a coarser grid, no extension, one
+refinement of few runs.
 """
 from __future__ import annotations
 
@@ -14,8 +16,8 @@ from pathlib import Path
 
 from tetherdyn.study import cases as C
 
-SEARCH = {"full": {"coarse": 8, "refine": 2, "max_evaluations": 8},
-          "quick": {"coarse": 4, "refine": 1, "max_evaluations": 4}}
+SEARCH = {"full": {"coarse": 8, "refine": 2, "max_evaluations": 8, "extend": 2},
+          "quick": {"coarse": 4, "refine": 1, "max_evaluations": 4, "extend": 0}}
 
 
 def search_setup(quick: bool, loops: list[str]):

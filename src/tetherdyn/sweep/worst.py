@@ -9,7 +9,12 @@ closed). Each evaluation is one nonlinear run; its objectives are the peak incre
 maximum longitudinal stress and the peak balloon altitude deviation (:data:`OBJECTIVES`).
 
 Algorithm (:func:`search`): T on a logarithmic grid of ``coarse`` points for every discrete
-combination (all on the cluster at once); then, per objective and loop, the ``refine``
+combination (all on the cluster at once); where an objective's largest value of a combination
+lies at an end of its grid, the grid is extended beyond that end by its own ratio, a point at a
+time, until the maximum is inside or ``extend`` points were added (:func:`_extend`: a response
+that still grows at twice the longest mode period, the quasi-static rise of a slow system, is
+followed there, and one still at an end after that is flagged ``at_bound``); then, per
+objective and loop, the ``refine``
 largest local maxima along T are refined by ``scipy.optimize.minimize_scalar`` (bounded,
 Brent's method on ln T between the grid neighbours of the maximum, to a relative tolerance
 ``xtol`` in T, at most ``max_evaluations`` runs each), the refinements running concurrently.
@@ -77,12 +82,17 @@ class SearchSpace:
     refine: int = 2  # local maxima refined per objective and loop
     max_evaluations: int = 8  # runs per refinement
     xtol: float = 0.02  # relative tolerance in T of a refinement
+    extend: int = 3  # grid points added at most beyond each end where a maximum sits (:func:`_extend`)
 
     def combos(self) -> list[Combo]:
         return [Combo(p, a, lp) for p, a, lp in itertools.product(self.profiles, self.axes, self.loops)]
 
     def grid(self) -> np.ndarray:
         return np.geomspace(self.durations[0], self.durations[1], self.coarse)
+
+    def ratio(self) -> float:
+        """The ratio of neighbouring durations of :meth:`grid`."""
+        return (self.durations[1] / self.durations[0]) ** (1.0 / max(self.coarse - 1, 1))
 
 
 Evaluate = Callable[[list[Candidate]], list[dict]]  # candidate -> metrics (OBJECTIVES' keys)
@@ -148,25 +158,58 @@ def _refine(memo: _Memo, combo: Combo, key: str, lo: float, hi: float, space: Se
                     options={"xatol": math.log1p(space.xtol), "maxiter": space.max_evaluations})
 
 
+def _values(memo: _Memo, combo: Combo, grid: list[float], key: str) -> np.ndarray:
+    return np.array([_value(memo.done[Candidate(combo, T)].metrics, key) for T in grid])
+
+
+def _extend(memo: _Memo, space: SearchSpace, grids: dict[Combo, list[float]]) -> None:
+    """Extend each combination's grid (in place) beyond an end where the largest value of an
+    objective lies (strictly larger than the rest), by the grid ratio, one point per round
+    (a round's runs all at once), at most ``space.extend`` points each way; the new runs are
+    of stage ``extend``."""
+    ratio = space.ratio()
+    for _ in range(space.extend):
+        todo: list[Candidate] = []
+        for combo, grid in grids.items():
+            upper = lower = False
+            for key in OBJECTIVES.values():
+                values = _values(memo, combo, grid, key)
+                upper |= bool(values[-1] > values[:-1].max())  # strictly the largest
+                lower |= bool(values[0] > values[1:].max())
+            if upper:
+                todo.append(Candidate(combo, grid[-1] * ratio))
+            if lower:
+                todo.append(Candidate(combo, grid[0] / ratio))
+        if not todo:
+            return
+        memo(todo, "extend")
+        for c in todo:
+            grid = grids[c.combo]
+            if c.duration > grid[-1]:
+                grid.append(c.duration)
+            else:
+                grid.insert(0, c.duration)
+
+
 def search(space: SearchSpace, evaluate: Evaluate, modes: Optional[list[dict]] = None,
            threads: int = 8) -> SearchResult:
     """The worst gust per objective and loop (module docstring); ``modes`` (rows of
     :meth:`tetherdyn.solvers.modes.ModeSet.table`) place it against the mode periods."""
     memo = _Memo(evaluate)
-    grid = space.grid()
     combos = space.combos()
-    coarse = [Candidate(c, float(T)) for c in combos for T in grid]
-    metrics = memo(coarse, "coarse")
+    grids = {c: [float(T) for T in space.grid()] for c in combos}
+    memo([Candidate(c, T) for c in combos for T in grids[c]], "coarse")
+    _extend(memo, space, grids)
     jobs = []
     for key, loop in itertools.product(OBJECTIVES.values(), space.loops):
         peaks = []
-        for ci, combo in enumerate(combos):
-            if combo.loop != loop:
-                continue
-            values = np.array([_value(m, key) for m in metrics[ci * len(grid):(ci + 1) * len(grid)]])
-            peaks += [(values[i], combo, i) for i in local_maxima(values)]
+        for combo in combos:
+            if combo.loop == loop:
+                values = _values(memo, combo, grids[combo], key)
+                peaks += [(values[i], combo, i) for i in local_maxima(values)]
         peaks.sort(key=lambda p: -p[0])
         for _, combo, i in peaks[:space.refine]:
+            grid = grids[combo]
             lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
             if hi > lo:
                 jobs.append((combo, key, float(lo), float(hi)))
@@ -186,10 +229,14 @@ def search(space: SearchSpace, evaluate: Evaluate, modes: Optional[list[dict]] =
             if not mine:
                 continue
             best = max(mine, key=lambda e: _value(e.metrics, key))
+            grid = grids[best.candidate.combo]
+            T = best.candidate.duration
             result.worst[f"{name}/{loop}"] = {
                 "objective": key, "loop": loop, "value": best.metrics[key],
                 **best.candidate.inputs(), "profile_detail": asdict(best.candidate.combo.profile),
-                "placement": placement(best.candidate.duration, modes or [])}
+                "searched_durations_s": [grid[0], grid[-1]],
+                "at_bound": "upper" if T >= grid[-1] else "lower" if T <= grid[0] else None,
+                "placement": placement(T, modes or [])}
     return result
 
 
@@ -349,5 +396,6 @@ def write_search(result: SearchResult, setup: WorstCaseSetup, store) -> dict:
             "space": {"durations_s": list(space.durations), "profiles": [asdict(p) for p in space.profiles],
                       "axes": list(space.axes), "loops": list(space.loops), "coarse": space.coarse,
                       "refine": space.refine, "max_evaluations": space.max_evaluations, "xtol": space.xtol,
+                      "extend": space.extend,
                       "gust_start_s": setup.start, "after_gust_s": setup.after},
             "modes": list(setup.modes), **paths, "evaluations_table": str(table)}

@@ -32,6 +32,9 @@ def _arguments(p: argparse.ArgumentParser) -> None:
                    help="runs per refinement (default 8)")
     p.add_argument("--xtol", type=float, default=0.02, metavar="R",
                    help="relative tolerance in the duration of a refinement (default 0.02)")
+    p.add_argument("--extend", type=int, default=3, metavar="E",
+                   help="durations added at most beyond an end of the range where a maximum lies, "
+                        "by the grid's ratio (default 3; 0: the range is kept)")
     p.add_argument("--start", type=float, default=60.0, metavar="S", help="gust start [s] (default 60)")
     p.add_argument("--after", type=float, metavar="S",
                    help="simulated time after the gust [s] (default: twice the longest relevant period)")
@@ -61,7 +64,7 @@ def _setup(args: argparse.Namespace, scenario):
 
     checks = ((args.coarse, "--coarse", False), (args.refine, "--refine", True),
               (args.max_evaluations, "--max-evaluations", False), (args.xtol, "--xtol", False),
-              (args.start, "--start", True), (args.after, "--after", False))
+              (args.extend, "--extend", True), (args.start, "--start", True), (args.after, "--after", False))
     for value, option, zero in checks:
         _positive(value, option, zero=zero)
     if args.coarse < 3:
@@ -86,7 +89,7 @@ def _setup(args: argparse.Namespace, scenario):
         durations = worst.duration_range(table)
     after = args.after if args.after is not None else 2.0 * max(m["period_s"] for m in table)
     space = worst.SearchSpace(durations, profiles, axes, loops, args.coarse, args.refine,
-                              args.max_evaluations, args.xtol)
+                              args.max_evaluations, args.xtol, args.extend)
     overrides = dict(parse_override(item) for item in args.overrides)
     return worst.WorstCaseSetup(args.scenario, overrides, space, args.start, after, tuple(table)), has_control
 
