@@ -56,3 +56,23 @@ def test_steady_modes_and_linearize_announce_their_phases(tmp_path, capsys):
     assert json.loads(out)["method"] == "closed-form"
     assert _phases(err) == ["loading the model and solver", "steady state",
                             "linearisation (closed-form)"]
+
+
+def test_a_phase_with_a_bar_of_its_own_has_no_heartbeat(monkeypatch, capsys):
+    """A silent phase says it is still working every HEARTBEAT s; one that draws its own bar
+    (the study's runs) does not write over it, until the next phase starts."""
+    monkeypatch.setattr(progress, "BAR_INTERVAL", 0.02)
+    monkeypatch.setattr(progress, "HEARTBEAT", 0.05)
+    with progress.Phases() as phase:
+        phase("silent part")
+        time.sleep(0.3)
+        silent = capsys.readouterr().err
+        phase("runs", bar=True)
+        time.sleep(0.3)
+        barred = capsys.readouterr().err
+        phase("report")
+        time.sleep(0.3)
+        after = capsys.readouterr().err
+    assert silent.count("silent part: still working") >= 2
+    assert barred.count("\n") == 1 and "[2] runs" in barred
+    assert "report: still working" in after

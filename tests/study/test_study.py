@@ -166,7 +166,37 @@ def quick_study(interrupted_study):
     from tetherdyn.study.vhatb import run_study
 
     out = interrupted_study[0]
-    return out, run_study(out, quick=True, workers=2, progress=False)
+    said = Said()
+    study = run_study(out, quick=True, workers=2, progress=False, announce=said)
+    study["_said"] = said.lines
+    return out, study
+
+
+class Said:
+    """An announcer that keeps what the study told it."""
+
+    def __init__(self):
+        self.lines = []
+
+    def __call__(self, text, bar=False):
+        self.lines.append(("section", text, bar))
+
+    def detail(self, text):
+        self.lines.append(("step", text, False))
+
+
+def test_the_study_announces_each_section_before_it_runs(quick_study):
+    """No section runs unannounced (issue 16: no silence of more than 2 s): the steady part,
+    the runs, the search, the input models with a step per run, the report, in that order."""
+    said = quick_study[1]["_said"]
+    sections = [text for kind, text, _ in said if kind == "section"]
+    assert [s.split(" ")[0] for s in sections] == ["steady", sections[1].split(" ")[0], "worst-gust",
+                                                   "input", "figures"]
+    assert sections[1].endswith("runs: gust cases open and closed loop, cost study, turbulence")
+    n_runs = int(sections[1].split(" ")[0])
+    assert n_runs == len(quick_study[1]["runs"]) + len(quick_study[1]["turbulence_runs"])
+    steps = [text for kind, text, _ in said if kind == "step"]
+    assert len(steps) >= len(quick_study[1]["input_models"]["rows"])
 
 
 def test_a_rerun_resumes_the_interrupted_study(interrupted_study, quick_study):

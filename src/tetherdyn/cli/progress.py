@@ -124,10 +124,13 @@ class Phases:
         """Seconds since the command started."""
         return time.perf_counter() - self.started
 
-    def __call__(self, text: str) -> None:
+    def __call__(self, text: str, bar: bool = False) -> None:
+        """Start the phase ``text``; ``bar``: it draws a progress bar of its own, so no
+        "still working" lines until the next phase."""
         self.count += 1
         self.text = text
         self.detail(text)
+        self.quiet = bar
 
     def detail(self, text: str) -> None:
         """A step inside the current phase."""

@@ -9,6 +9,7 @@ import dataclasses
 import math
 import time
 from pathlib import Path
+from typing import Callable, Optional, Protocol
 
 from tetherdyn.analysis.metrics import CRITICAL, reduction
 from tetherdyn.control.comparison import compare_inputs
@@ -55,14 +56,37 @@ def _steady_section(quick: bool) -> dict:
     return s
 
 
-def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: bool = True) -> dict:
-    """Run every section; write netCDF runs, figures, study.json and the report into ``outdir``.
+class Announce(Protocol):
+    """Where the study says what it does: ``announce(text, bar=...)`` as a section starts
+    (``bar``: the section draws a progress bar of its own), ``announce.detail(text)`` for a
+    step inside one (:class:`tetherdyn.cli.progress.Phases` is one)."""
+
+    def __call__(self, text: str, bar: bool = False) -> None: ...
+
+    def detail(self, text: str) -> None: ...
+
+
+class _Silent:
+    def __call__(self, text: str, bar: bool = False) -> None:
+        pass
+
+    def detail(self, text: str) -> None:
+        pass
+
+
+def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: bool = True,
+              announce: Optional[Announce] = None) -> dict:
+    """Run every section; write netCDF runs, figures, study.json and the report into ``outdir``;
+    each section is announced to ``announce`` (none: silent) and the runs draw bars when
+    ``progress``.
 
     Runs finished by an earlier, interrupted call with the same configuration are reused
     (:mod:`.manifest`); a folder of another configuration is emptied first."""
     started = time.perf_counter()
+    say = announce or _Silent()
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    say("steady state, drag sensitivities, linear model and modes")
     steady = _steady_section(quick)
     runs = C.study_runs(quick, ["open", "closed"])
     # cost-function study: every weighting on the jet cases
@@ -77,10 +101,12 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     runs += turb.runs(quick, ["open", "closed"], C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS)
 
     manifest = Manifest(outdir, configuration_hash(runs))
+    say(f"{len(runs)} runs: gust cases open and closed loop, cost study, turbulence", bar=progress)
     everything = run_all(runs, outdir / "runs", workers, progress, manifest)
     records = [r for r in everything if "seed" not in r]
     turbulent = [r for r in everything if "seed" in r]
     try:
+        say("worst-gust search (modes, coarse sweep, refinement)", bar=progress)
         searched = worst_gust_section(outdir, quick, ["open", "closed"], workers, progress)
     except KeyboardInterrupt:  # the search's own runs are kept in outdir/worst-gust
         raise Interrupted(len(everything), len(everything)) from None
@@ -92,8 +118,10 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
              "steady": steady, "runs": records,
              "cases": case_table(records), "cost_study": cost_table(records), "worst_gust": searched,
              "turbulence": turb.section(turbulent, limits, _fatigue_curve()),
-             "turbulence_runs": turbulent, "input_models": input_models(quick)}
-
+             "turbulence_runs": turbulent}
+    say("input models side by side (serial runs)")
+    study["input_models"] = input_models(quick, say.detail)
+    say("figures and report")
     study["figures"] = build_report(study, outdir)
     study["wall_time_s"] = time.perf_counter() - started
     doc = {k: v for k, v in study.items() if k != "steady"}
@@ -110,15 +138,16 @@ def _fatigue_curve():
     return load_scenario(base, extra).tether.fatigue
 
 
-def input_models(quick: bool) -> dict:
+def input_models(quick: bool, progress: Optional[Callable[[str], None]] = None) -> dict:
     """The ship's input models side by side (:mod:`tetherdyn.control.comparison`) on the
-    study's jet-level gusts, at the study's N and run length (serial, after the pool)."""
+    study's jet-level gusts, at the study's N and run length (serial, after the pool); each
+    step told to ``progress``."""
     base, extra = C.base_scenario_name()
     elements = C.QUICK_ELEMENTS if quick else C.FULL_ELEMENTS
     sc = load_scenario(base, {**extra, "tether.elements": elements})
     durations = C.QUICK_DURATIONS if quick else C.FULL_DURATIONS
     return compare_inputs(sc, gusts=[(p, d) for p in C.AXES.values() for d in durations],
-                          after_gust=C.QUICK_AFTER_GUST if quick else C.AFTER_GUST)
+                          after_gust=C.QUICK_AFTER_GUST if quick else C.AFTER_GUST, progress=progress)
 
 
 def _mid(quick: bool, case) -> float:

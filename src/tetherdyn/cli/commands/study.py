@@ -8,6 +8,7 @@ from pathlib import Path
 from tetherdyn.cli import interrupts
 from tetherdyn.cli.format import print_json, say
 from tetherdyn.cli.options import check_output, output_path
+from tetherdyn.cli.progress import Phases
 from tetherdyn.cli.registry import command
 from tetherdyn.errors import ScenarioError
 
@@ -37,7 +38,11 @@ def cmd_study(args: argparse.Namespace) -> int:
         from tetherdyn.study.vhatb import run_study
 
     try:  # Ctrl-C and SIGTERM (tetherdyn.cli.main) end the workers and keep the finished runs
-        study = run_study(out, quick=args.quick, workers=workers, progress=not args.no_progress)
+        with Phases() as phase:
+            study = run_study(out, quick=args.quick, workers=workers, progress=not args.no_progress,
+                              announce=None if args.no_progress else phase)
+            if not args.no_progress:
+                phase.done()
     except Interrupted as exc:
         raise KeyboardInterrupt(f"{exc.finished} of {exc.total} runs finished and kept in "
                                 f"{out / 'runs'}; the same command resumes") from None
