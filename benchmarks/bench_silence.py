@@ -27,6 +27,7 @@ COMMANDS = [
     ("control vhatb-ship", ["control", "vhatb-ship", "--out", "{tmp}/K.nc"]),
     ("plot RUN.nc", ["plot", "{run}", "--out", "{tmp}/plots"]),
     ("view RUN.nc", ["view", "{run}", "--out", "{tmp}/view.html"]),
+    ("study vhatb --quick", ["study", "vhatb", "--quick", "--out", "{tmp}/study"]),
 ]
 
 

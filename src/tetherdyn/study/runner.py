@@ -13,14 +13,11 @@ from __future__ import annotations
 
 import os
 import signal
-import sys
 import threading
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-
-from tqdm import tqdm
 
 from tetherdyn.analysis.metrics import critical_parameters
 from tetherdyn.errors import IntegrationError
@@ -31,6 +28,7 @@ from tetherdyn.study import control
 from tetherdyn.study.cases import Run, base_scenario_name
 from tetherdyn.study.manifest import Manifest
 from tetherdyn.study.steady_profile import trim
+from tetherdyn.sweep.execute import Progress
 
 
 def execute(run: Run, outdir: str) -> dict:
@@ -138,18 +136,13 @@ def run_all(runs: list[Run], outdir: Path, workers: int, progress: bool = True,
         if reused is not None:
             records[run.key] = reused
     todo = [r for r in runs if r.key not in records]
-    bar = None
-    if progress:
-        bar = tqdm(total=len(runs), initial=len(records), desc="study runs", unit="run",
-                   file=sys.stderr, dynamic_ncols=True)
+    bar = Progress(len(runs), len(records), enabled=progress, label="study runs")
 
     def finished(rec: dict) -> None:
         records[rec["key"]] = rec
         if manifest is not None:
             manifest.add(rec)
-        if bar is not None:
-            bar.set_postfix_str(rec["key"], refresh=False)
-            bar.update()
+        bar.update(rec["key"])
 
     try:
         if workers <= 1:
@@ -169,6 +162,5 @@ def run_all(runs: list[Run], outdir: Path, workers: int, progress: bool = True,
     except KeyboardInterrupt:
         raise Interrupted(len(records), len(runs)) from None
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     return [records[r.key] for r in runs]

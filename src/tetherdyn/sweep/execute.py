@@ -120,22 +120,34 @@ def dask_client(options: ClusterOptions) -> Iterator:
             cluster.close(timeout=CLOSE_TIMEOUT)
 
 
+TICK = 0.5  # s between the checks of :class:`Progress`'s clock thread
+LINE_INTERVAL = 1.5  # s, at most this long without a line when stderr is not a terminal
+
+
 class Progress:
-    """Runs finished so far, on stderr: a one-line bar with rate and ETA on a terminal,
-    otherwise a plain line every ``interval`` seconds and at the end (``total`` None: a count
-    and rate, no ETA)."""
+    """Runs finished so far, on stderr: a one-line bar with rate and ETA on a terminal, its
+    clock redrawn every :data:`TICK` s while no run finishes; otherwise a plain line at least
+    every ``interval`` s, finished runs or not, and one at the end (``total`` None: a count and
+    rate, no ETA). Thread-safe: the search's refinements report from several threads."""
 
     def __init__(self, total: Optional[int], initial: int = 0, enabled: bool = True,
-                 interval: float = 30.0, label: str = "sweep"):
+                 interval: float = LINE_INTERVAL, label: str = "sweep"):
         self.total, self.count, self.initial = total, initial, initial
         self.enabled, self.interval, self.label = enabled, interval, label
         self.started = self.last = time.perf_counter()
         self.bar = None
-        if enabled and sys.stderr.isatty():
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._clock: Optional[threading.Thread] = None
+        if not enabled:
+            return
+        if sys.stderr.isatty():
             from tqdm import tqdm  # noqa: PLC0415 (only on a terminal)
 
             self.bar = tqdm(total=total, initial=initial, desc=label, unit="run", file=sys.stderr,
                             dynamic_ncols=True, smoothing=0.1)
+        self._clock = threading.Thread(target=self._tick, daemon=True)
+        self._clock.start()
 
     def line(self) -> str:
         elapsed = time.perf_counter() - self.started
@@ -148,20 +160,38 @@ class Progress:
         return (f"tetherdyn: {self.label}: {self.count}/{self.total} runs, {rate:.3g} run/s, "
                 f"{elapsed:.0f} s{eta}")
 
+    def _say(self) -> None:
+        self.last = time.perf_counter()
+        print(self.line(), file=sys.stderr, flush=True)
+
+    def _tick(self) -> None:
+        while not self._stop.wait(TICK):
+            with self._lock:
+                if self.bar is not None:
+                    self.bar.refresh()
+                elif time.perf_counter() - self.last >= self.interval:
+                    self._say()
+
     def update(self, note: str = "") -> None:
-        self.count += 1
-        if self.bar is not None:
-            self.bar.set_postfix_str(note, refresh=False)
-            self.bar.update()
-        elif self.enabled and time.perf_counter() - self.last >= self.interval:
-            self.last = time.perf_counter()
-            print(self.line(), file=sys.stderr, flush=True)
+        with self._lock:
+            self.count += 1
+            if self.bar is not None:
+                self.bar.set_postfix_str(note, refresh=False)
+                self.bar.update()
+            elif self.enabled and time.perf_counter() - self.last >= self.interval:
+                self._say()
 
     def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        elif self.enabled and self.count > self.initial:
-            print(self.line(), file=sys.stderr, flush=True)
+        self._stop.set()
+        if self._clock is not None:
+            self._clock.join()
+            self._clock = None
+        with self._lock:
+            if self.bar is not None:
+                self.bar.close()
+                self.bar = None
+            elif self.enabled and self.count > self.initial:
+                self._say()
 
 
 class Interrupted(KeyboardInterrupt):
