@@ -133,8 +133,11 @@ class Phases:
         self.quiet = bar
 
     def detail(self, text: str) -> None:
-        """A step inside the current phase."""
+        """A step inside the current phase (after a bar of the phase's own: its bar is done,
+        so the heartbeat is back on)."""
         interrupts.check()
+        if threading.current_thread() is not self._beat:
+            self.quiet = False
         self.last = time.perf_counter()
         say(f"[{self.count}] {text} ({self.elapsed():.1f} s so far)")
 

@@ -107,7 +107,7 @@ def run_study(outdir: Path, quick: bool = False, workers: int = 2, progress: boo
     turbulent = [r for r in everything if "seed" in r]
     try:
         say("worst-gust search (modes, coarse sweep, refinement)", bar=progress)
-        searched = worst_gust_section(outdir, quick, ["open", "closed"], workers, progress)
+        searched = worst_gust_section(outdir, quick, ["open", "closed"], workers, progress, say.detail)
     except KeyboardInterrupt:  # the search's own runs are kept in outdir/worst-gust
         raise Interrupted(len(everything), len(everything)) from None
     facts = steady["facts"]

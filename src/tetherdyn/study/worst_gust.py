@@ -13,6 +13,7 @@ refinement of few runs.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 from tetherdyn.study import cases as C
 
@@ -37,9 +38,10 @@ def search_setup(quick: bool, loops: list[str]):
 
 
 def worst_gust_section(outdir: Path, quick: bool, loops: list[str], workers: int,
-                       progress: bool = True) -> dict:
+                       progress: bool = True, tell: Callable[[str], None] = lambda text: None) -> dict:
     """The search's worst gust per objective and loop, its summary lines and where its runs are;
-    ``{"status": "not available: ..."}`` when the sweep machinery (Dask) is missing."""
+    ``{"status": "not available: ..."}`` when the sweep machinery (Dask) is missing. ``tell``
+    hears the step after the runs' bar (gathering them)."""
     try:
         import distributed  # noqa: F401, PLC0415 (the optional sweep extra)
     except ImportError as exc:
@@ -58,6 +60,7 @@ def worst_gust_section(outdir: Path, quick: bool, loops: list[str], workers: int
             result = find_worst(setup, Runner(client, store, bar), has_control)
     finally:
         bar.close()
+    tell(f"gathering the search's {len(result.evaluations)} runs into {store.folder}")
     doc = write_search(result, setup, store)
     return {"status": "ok", "worst": doc["worst"], "summary": doc["summary"],
             "evaluations": doc["evaluations"], "durations_s": doc["space"]["durations_s"],
