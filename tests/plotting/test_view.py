@@ -15,7 +15,7 @@ from test_plotting import ship_run
 
 from tetherdyn.cli import main
 from tetherdyn.io import write_dataset
-from tetherdyn.plotting.view3d import view_data, write_view
+from tetherdyn.plotting.view3d import MAX_TITLE_CLEARANCE, TITLE_HALF_LENGTH, view_data, write_view
 
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 
@@ -91,6 +91,19 @@ def _scrub(page, element_id, frame, exaggeration):
     page.wait_for_timeout(800)
 
 
+def _assert_ticks_clear_of_titles(page):
+    """plotly writes a 3-D axis title on the middle of the axis, in line with its tick labels: each
+    axis has round ticks (two at least), none in the middle where they would print over the title."""
+    scene = page.evaluate("document.getElementById('tetherdyn-view-plot').layout.scene")
+    for a in "xyz":
+        ax, aspect = scene[f"{a}axis"], scene["aspectratio"][a]
+        (lo, hi), vals = ax["range"], np.array(ax["tickvals"])
+        assert vals.size >= 2 and np.all((vals >= lo) & (vals <= hi)), (a, vals, lo, hi)
+        middle = np.abs((vals - lo) / (hi - lo) - 0.5)
+        assert np.all(middle >= min(MAX_TITLE_CLEARANCE, TITLE_HALF_LENGTH / aspect)), (a, vals, aspect)
+        assert [float(t) for t in ax["ticktext"]] == pytest.approx(vals)
+
+
 def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     ds = ship_run(nt=41)
     page_file = write_view(ds, tmp_path / "view.html", max_frames=21)
@@ -107,6 +120,7 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     assert x1 - x0 == pytest.approx(y1 - y0) and y1 - y0 >= 0.25 * (z1 - z0)
     assert scene["aspectratio"]["y"] == pytest.approx(scene["aspectratio"]["z"] * (y1 - y0) / (z1 - z0))
     assert "drawn x10" in page.evaluate("document.getElementById('tetherdyn-view-plot').layout.title.text")
+    _assert_ticks_clear_of_titles(page)
     _scrub(page, "tetherdyn-view", 15, 10)
     moved = plot.screenshot(path=str(tmp_path / "view_scrubbed.png"))
     assert page.text_content("#tetherdyn-view-label") == f"t = {ds['time'].values[30]:.0f} s"
@@ -114,6 +128,7 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     page.select_option("#tetherdyn-view-stretch", "5")  # the horizontal axes drawn 5 times longer
     page.wait_for_timeout(800)
     wide = plot.screenshot(path=str(tmp_path / "view_stretched.png"))
+    _assert_ticks_clear_of_titles(page)
     assert np.mean(np.abs(_pixels(wide) - _pixels(moved))) > 0.05, "the stretch changed nothing"
     page.click("#tetherdyn-view-play")
     page.wait_for_timeout(600)

@@ -11,7 +11,9 @@ ours beyond the frame update.
 Coordinates are shown at true scale (equal aspect) in km when the tether is longer than 5 km,
 with the deflection multiplied by the chosen factor (stated in the scene's title); x and y share
 one span, at least a quarter of the height (room for their ticks), and can be drawn longer
-(ticks still true) for a tall, narrow scene.
+(ticks still true) for a tall, narrow scene. plotly draws a 3-D axis title on the middle of its
+axis, in line with the tick labels (no standoff in a 3-D scene), so the ticks are placed at round
+values outside the middle of each axis.
 """
 from __future__ import annotations
 
@@ -29,6 +31,11 @@ STRETCHES = (1, 2, 5, 10)  # horizontal axes drawn longer: a 20 km tether is a t
 MIN_HORIZONTAL = 0.25  # smallest horizontal span of the scene, as a fraction of its height
 DEFAULT_EXAGGERATION = 10  # metres of motion on a 20 km tether are invisible at true scale
 PLOT_HEIGHT_PX = 700
+TICKS_PER_AXIS = 6  # about this many round tick steps over an axis
+# no tick within this distance of an axis' middle, where its title is (the title's half length
+# and a label's, in the scene's aspect-ratio units: 1 is about half the plot's height)
+TITLE_HALF_LENGTH = 0.2
+MAX_TITLE_CLEARANCE = 0.35  # a fraction of the axis: the ticks near its ends always stay
 
 _TEMPLATE = """<div class="tetherdyn-view" id="{id}" style="font-family:sans-serif;font-size:14px">
 <div style="display:flex;gap:0.8em;align-items:center;flex-wrap:wrap">
@@ -78,6 +85,21 @@ function ranges(f) {{
     return [mid - 0.5 * h - pad, mid + 0.5 * h + pad];
   }});
 }}
+function ticks(r, aspect) {{
+  // round values (1, 2 or 5 x 10^n apart) outside the middle of the axis, where its title goes
+  var clear = Math.min({max_clearance}, {title_half} / aspect), span = r[1] - r[0];
+  var raw = span / {ticks_per_axis}, p = Math.pow(10, Math.floor(Math.log10(raw)));
+  var step = p * (raw / p <= 1 ? 1 : raw / p <= 2 ? 2 : raw / p <= 5 ? 5 : 10);
+  var digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9)), vals = [], text = [];
+  for (var i = Math.ceil(r[0] / step - 1e-9); i * step <= r[1] + 1e-9 * span; i++) {{
+    if (Math.abs((i * step - r[0]) / span - 0.5) < clear) continue;
+    vals.push(i * step); text.push((i * step).toFixed(digits));
+  }}
+  return {{tickmode: "array", tickvals: vals, ticktext: text}};
+}}
+function axis(title, r, aspect) {{
+  return Object.assign({{title: {{text: title + " [" + D.unit + "]"}}, range: r}}, ticks(r, aspect));
+}}
 function values(k) {{
   if (colour.value === "tension") return D.tension[k];
   var out = [];
@@ -103,18 +125,15 @@ function draw() {{
       name: D.base_name, marker: {{size: 7, color: "#1f77b4", symbol: "square"}}}}];
   var h = +stretch.value, r = box[f];
   var spans = r.map(function(a, i) {{ return (a[1] - a[0]) * (i < 2 ? h : 1); }});
-  var big = Math.max.apply(null, spans) / ZOOM;
+  var big = Math.max.apply(null, spans) / ZOOM, aspect = spans.map(function(v) {{ return v / big; }});
   var layout = {{uirevision: "keep", margin: {{l: 0, r: 0, t: 30, b: 0}},
     title: {{text: D.title + (f > 1 ? " (deflection from t = 0 drawn x" + f + ")" : ""),
              font: {{size: 15}}}}, legend: {{x: 0, y: 1}},
     scene: {{aspectmode: "manual",
-      aspectratio: {{x: spans[0] / big, y: spans[1] / big, z: spans[2] / big}},
+      aspectratio: {{x: aspect[0], y: aspect[1], z: aspect[2]}},
       camera: {{eye: {{x: 0.6, y: -1.7, z: 0.25}}, projection: {{type: "orthographic"}}}},
-      xaxis: {{title: {{text: "x downwind [" + D.unit + "]"}}, range: r[0], exponentformat: "none",
-               nticks: 4}},
-      yaxis: {{title: {{text: "y cross-wind [" + D.unit + "]"}}, range: r[1], exponentformat: "none",
-               nticks: 4}},
-      zaxis: {{title: {{text: "z altitude [" + D.unit + "]"}}, range: r[2], exponentformat: "none"}}}}}};
+      xaxis: axis("x downwind", r[0], aspect[0]), yaxis: axis("y cross-wind", r[1], aspect[1]),
+      zaxis: axis("z altitude", r[2], aspect[2])}}}};
   Plotly.react(plot, data, layout, {{responsive: true, displaylogo: false}});
   label.textContent = "t = " + D.t[k].toFixed(0) + " s";
 }}
@@ -178,7 +197,8 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     stretches = "".join(f"<option value='{e}'>{e}</option>" for e in STRETCHES)
     return _TEMPLATE.format(id=html.escape(element_id), last=len(data["t"]) - 1,
                             exag_options=options, stretch_options=stretches, height=PLOT_HEIGHT_PX, note=note,
-                            min_horizontal=MIN_HORIZONTAL,
+                            min_horizontal=MIN_HORIZONTAL, ticks_per_axis=TICKS_PER_AXIS,
+                            title_half=TITLE_HALF_LENGTH, max_clearance=MAX_TITLE_CLEARANCE,
                             data=json.dumps(data, separators=(",", ":")).replace("</", "<\\/"))
 
 
