@@ -171,6 +171,28 @@ def assert_axes_read_right(fig):
             assert np.all((y[ok] >= y0 - tol_y) & (y[ok] <= y1 + tol_y)), (line.get_label(), y0, y1)
 
 
+def assert_coinciding_curves_visible(ax) -> int:
+    """Where two curves coincide (within 1 % on at least 5 % of their points), the one drawn over
+    the other is at least 1.5 pt narrower (the one under it shows either side) or a dashed line of
+    another colour; returns the number of coinciding pairs."""
+    lines = sorted((line for line in ax.lines if line.get_transform() == ax.transData),
+                   key=lambda line: line.get_zorder())  # matplotlib's drawing order (stable sort)
+    pairs = 0
+    for i, under in enumerate(lines):
+        for over in lines[i + 1:]:
+            a, b = (np.asarray(line.get_ydata(), float) for line in (under, over))
+            if a.shape != b.shape or not np.array_equal(under.get_xdata(), over.get_xdata()):
+                continue
+            both = np.isfinite(a) & np.isfinite(b)
+            if np.sum(both & (np.abs(a - b) <= 0.01 * np.abs(a))) < 0.05 * max(np.sum(both), 1):
+                continue
+            pairs += 1
+            narrower = under.get_linewidth() - over.get_linewidth() >= 1.5
+            dashed = over.get_linestyle() not in ("-", "solid") and over.get_color() != under.get_color()
+            assert narrower or dashed, f"{over.get_label()!r} hides {under.get_label()!r}"
+    return pairs
+
+
 def test_run_figures_read_right(tmp_path, figures):
     files = plot_run(ship_run(), tmp_path)
     assert [p.name for p in files] == FILES + ["ship.png"]
@@ -263,8 +285,10 @@ def test_study_figures_read_right(tmp_path, figures):
                        tmp_path / "b.png", {"balloon drag coefficient": 0.2})
     omega = np.logspace(-3, 0, 50)
     panel = {"output": "balloon_altitude", "unit": "m", "channels": ["wind_x_full", "wind_x_jet"],
-             "open": [10 / (1 + omega), 5 / (1 + omega)], "closed": [3 / (1 + omega), 1 / (1 + omega)]}
+             "open": [10 / (1 + omega), 5 / (1 + omega)], "closed": [3 / (1 + omega), 5 / (1 + omega)]}
     P.plot_frequency_responses({"omega_rad_s": omega, "panels": [panel]}, tmp_path / "c.png")
+    # the jet channel, untouched by the controller: its closed loop drawn visibly on its open loop
+    assert assert_coinciding_curves_visible(figures[-1].axes[0]) == 1
     ds = ship_run()
     P.plot_time_histories({"open": ds, "closed": ds}, "t", tmp_path / "d.png",
                           {"ship_max_thrust_N": 2e6})
@@ -443,6 +467,8 @@ def test_control_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+    # the lean's closed loop coincides with its open loop at short periods (out of the LQR's band)
+    assert sum(assert_coinciding_curves_visible(ax) for ax in figures[0].axes) > 0
     for ax in figures[0].axes:
         magnitudes = np.concatenate([line.get_ydata() for line in ax.lines])
         shown = magnitudes[np.isfinite(magnitudes)]

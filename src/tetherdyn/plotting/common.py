@@ -11,6 +11,12 @@ import xarray as xr
 KM_ABOVE = 5e3  # m
 KN_ABOVE = 1e4  # N
 DYNAMIC_RANGE = 1e-4  # smallest |G| drawn in a frequency response, relative to its panel's peak
+# open vs closed loop on one axes: each open-loop curve a pale band, one channel's narrower than the
+# one before, each closed-loop curve a thin line over all bands, so curves that coincide (a channel
+# the controller does not act on, two channels with one response) all stay visible
+CLOSED_WIDTH = 1.3  # pt
+BAND_STEP = 1.6  # pt: each band this much wider than the next (0.8 pt shows either side)
+CLOSED_STYLES = ("-", "--", ":")
 
 
 def unit_scale(values: np.ndarray, unit: str, kilo_above: float) -> tuple[float, str]:
@@ -122,6 +128,22 @@ def plot_series(ax, ds: xr.Dataset, lines: list[tuple[np.ndarray, str | None]], 
     ax.set_ylabel(ylabel)
     if any(label for _, label in lines):
         ax.legend(fontsize="small")
+
+
+def plot_open_closed(ax, x: np.ndarray, curves: list[tuple[str, np.ndarray, np.ndarray]]) -> None:
+    """Log-log |G| of each ``(label, open, closed)`` against ``x``, one colour per channel, in the
+    band/line styles above; magnitudes below DYNAMIC_RANGE of the axes' peak (round-off, roll-off
+    nobody designs for) are left out."""
+    peak = max(float(np.max(g)) for _, g_open, g_closed in curves for g in (g_open, g_closed))
+    n = len(curves)
+    for loop, i in (("open", 1), ("closed", 2)):  # all open first: a two-column legend, open | closed
+        for k, curve in enumerate(curves):
+            g = np.asarray(curve[i], float)
+            style = ({"lw": CLOSED_WIDTH + BAND_STEP * (n - k), "alpha": 0.4, "zorder": 2,
+                      "solid_capstyle": "butt"} if loop == "open" else
+                     {"lw": CLOSED_WIDTH, "ls": CLOSED_STYLES[k % len(CLOSED_STYLES)], "zorder": 3})
+            ax.loglog(x, np.where(g >= DYNAMIC_RANGE * peak, g, np.nan), color=f"C{k}",
+                      label=f"{curve[0]}, {loop} loop", **style)
 
 
 def save_figure(fig, path: Path, dpi: int = 120) -> Path:

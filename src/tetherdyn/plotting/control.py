@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherdyn.plotting.common import DYNAMIC_RANGE, blank_figure, readable, save_figure
+from tetherdyn.plotting.common import blank_figure, plot_open_closed, readable, save_figure
 
 OMEGA = np.logspace(-4.0, 1.0, 600)  # rad/s
 # (output, unit, scale, wind channels): out-of-plane winds drive the lean, in-plane the rest
@@ -21,8 +21,8 @@ PANELS = [
 
 
 def plot_frequency_responses(lm, design, outdir, omega: np.ndarray = OMEGA) -> list[Path]:
-    """|G(j omega)| from the wind-band offsets to the critical outputs, open vs closed loop;
-    magnitudes below DYNAMIC_RANGE of a panel's peak (round-off, roll-off) are left out."""
+    """|G(j omega)| from the wind-band offsets to the critical outputs, open vs closed loop
+    (:func:`.common.plot_open_closed`)."""
     from tetherdyn.control.margins import frequency_response  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
     from tetherdyn.control.performance import disturbance_system  # noqa: PLC0415 (tetherdyn.control needs the optional control extra)
 
@@ -31,13 +31,10 @@ def plot_frequency_responses(lm, design, outdir, omega: np.ndarray = OMEGA) -> l
     axes = fig.subplots(len(PANELS), 1, sharex=True)
     zero = np.zeros_like(design.K)
     for ax, (output, unit, scale, channels) in zip(axes, PANELS):
-        gains = {label: np.abs(frequency_response(disturbance_system(lm, K, channels, [output]), omega))
-                 [:, 0, :] * scale for label, K in (("open loop", zero), ("closed loop", design.K))}
-        floor = DYNAMIC_RANGE * max(float(np.max(g)) for g in gains.values())
-        for colour, (label, g) in zip(("C0", "C1"), gains.items()):
-            for k, (channel, style) in enumerate(zip(channels, ("-", "--", ":"))):
-                ax.loglog(omega, np.where(g[:, k] >= floor, g[:, k], np.nan), style, color=colour,
-                          label=f"{label}, {channel.replace('_', ' ')}")
+        g_open, g_closed = (np.abs(frequency_response(disturbance_system(lm, K, channels, [output]), omega))
+                            [:, 0, :] * scale for K in (zero, design.K))
+        plot_open_closed(ax, omega, [(channel.replace("_", " "), g_open[:, k], g_closed[:, k])
+                                     for k, channel in enumerate(channels)])
         ax.set_ylabel(f"|{output.replace('_', ' ')}| per wind\n[{unit} per m/s]")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="x-small", ncol=2)

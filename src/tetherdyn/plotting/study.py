@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from tetherdyn.plotting.common import (
-    DYNAMIC_RANGE,
     blank_figure,
     force_floor,
+    plot_open_closed,
     position_floor,
     readable,
     save_figure,
@@ -125,8 +125,8 @@ def position_floor_m(row: dict) -> float:
 
 def plot_frequency_responses(fr: dict, path: Path) -> Path:
     """Bode magnitude |G(j omega)| from each wind band to each critical parameter, open loop
-    (solid) vs closed loop (dashed), one panel per parameter (``fr`` of
-    :func:`tetherdyn.study.linear.linear_section`)."""
+    (pale bands) vs closed loop (thin lines over them: :func:`.common.plot_open_closed`), one panel
+    per parameter (``fr`` of :func:`tetherdyn.study.linear.linear_section`)."""
     import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     omega = np.asarray(fr["omega_rad_s"])
@@ -136,13 +136,8 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
         fig = _figure(len(panels), width=10.0, height=2.8)
         axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
         for ax, p in zip(axes, panels):
-            # below DYNAMIC_RANGE of the peak: roll-off nobody designs for, left out
-            floor = DYNAMIC_RANGE * max(float(np.max(p["open"])), float(np.max(p["closed"])))
-            for k, ch in enumerate(p["channels"]):
-                for loop, style, lw in (("open", "-", 1.8), ("closed", "--", 1.4)):
-                    g = np.asarray(p[loop][k], float)
-                    ax.loglog(period, np.where(g >= floor, g, np.nan), style, color=f"C{k}", lw=lw,
-                              label=f"{ch.replace('_', ' ')}, {loop}")
+            plot_open_closed(ax, period, [(ch.replace("_", " "), p["open"][k], p["closed"][k])
+                                          for k, ch in enumerate(p["channels"])])
             ax.set_ylabel(f"|{p['output'].replace('_', ' ')}| per wind\n[{p['unit']} per m/s]",
                           fontsize="small")
             ax.grid(True, which="both", alpha=0.3)

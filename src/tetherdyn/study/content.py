@@ -115,7 +115,9 @@ def build_report(study: dict, outdir: Path) -> dict:
                     "trim thrust held (open) and with the nominal LQR (closed). Peaks mark the "
                     "frequencies a gust must avoid; the gust set's durations T excite up to about 1/T."),
               ("img", figs["bode"],
-               "Disturbance-to-critical-parameter frequency responses, open vs closed loop.")]
+               "Disturbance-to-critical-parameter frequency responses: open loop as pale bands, "
+               "closed loop as thin lines over them (a line inside its band: the controller does "
+               "not act there).")]
     else:
         b.append(("p", f"Not available: {s.get('frequency_response', {}).get('status')}."))
     b += [("h", 2, "Disturbance cases: critical parameters"),
