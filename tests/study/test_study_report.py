@@ -90,6 +90,24 @@ def test_design_wind_peak_is_read_from_the_wind_profile():
     assert "peaking at 60 m/s" in system_sentence(f2)
 
 
+def test_wall_paragraph_names_the_scenarios_material_and_sources():
+    from tetherdyn.study.steady_section import wall_paragraph
+    from tetherdyn.study.strength import allowables_of
+
+    allow, origin = allowables_of(load_scenario("vhatb-ship").tether)
+    text = wall_paragraph(allow.model_dump(), origin)
+    assert "filament-wound aramid/epoxy composite" in text and "R >= 3:" in text
+    assert text.endswith(f"from the defaults (tetherdyn.scenarios.schema.tether.WallAllowables): "
+                         f"{ALLOW.source}.")
+    carbon = {"tether.allowables.material": "carbon/epoxy", "tether.allowables.required_strength_ratio": 2.4,
+              "tether.allowables.source": "test coupons of batch 7"}
+    allow, origin = allowables_of(load_scenario("vhatb-ship", carbon).tether)
+    text = wall_paragraph(allow.model_dump(), origin)
+    assert "filament-wound carbon/epoxy composite" in text and "aramid" not in text
+    assert "R >= 2.4:" in text and "below 1/2.4 of" in text
+    assert text.endswith("from the scenario's [tether.allowables]: test coupons of batch 7.")
+
+
 # --------------------------------------------------------------------------- verdict
 def _study(runs, increase=2.0e6):
     """A minimal study record: a uniform steady wall state and one case."""

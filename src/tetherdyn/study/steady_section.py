@@ -51,6 +51,23 @@ def _searched(study: dict, loop: str) -> list[dict]:
              f"{loop}_stress_increase_Pa": w["value"]}]
 
 
+def wall_paragraph(allowables: dict, origin: str) -> str:
+    """The strength section's account of the wall and its check, from ``allowables`` (a dumped
+    :class:`WallAllowables`) found in ``origin`` (the scenario or the defaults)."""
+    a, required = allowables, allowables["required_strength_ratio"]
+    return (f"The wall is a filament-wound {a['material']} composite: it has separate allowables "
+            "along the pipe (axial) and around it (hoop), much lower in compression than in "
+            "tension. The check is the Tsai-Hill interaction criterion (R. M. Jones, Mechanics of "
+            "Composite Materials, sec. 2.9.4) on the longitudinal stress (axial + bending) and the "
+            "Lame hoop stress at the bore. The one safety factor of this report is the **strength "
+            "ratio** R: the factor on every wall stress that brings the wall to the failure "
+            "envelope (R = allowable / stress under a single stress). The creep-rupture allowance "
+            f"is the required ratio R >= {required:g}: the sustained stress of the wall must stay "
+            f"below 1/{required:g} of its short-term strength. The radial stress (-p at the bore) "
+            f"is outside this plane-stress criterion. Allowables and required ratio from {origin}: "
+            f"{a['source']}.")
+
+
 def steady_blocks(study: dict, figs: dict) -> list:
     s = study["steady"]
     a = s["allowables"]
@@ -76,18 +93,7 @@ def steady_blocks(study: dict, figs: dict) -> list:
              ["base force elevation above horizontal [deg]", s["base_force_elevation_deg"]],
              ["ship trim thrust x [MN]", s["trim_thrust_N"][0] * MN]]),
          ("h", 3, "Strength of the composite wall"),
-         ("p", "The wall is a filament-wound composite: it has separate allowables along the pipe "
-               "(axial) and around it (hoop), much lower in compression than in tension. The check "
-               "is the Tsai-Hill interaction criterion (R. M. Jones, Mechanics of Composite "
-               "Materials, sec. 2.9.4) on the longitudinal stress (axial + bending) and the Lame "
-               "hoop stress at the bore. The one safety factor of this report is the **strength "
-               "ratio** R: the factor on every wall stress that brings the wall to the failure "
-               "envelope (R = allowable / stress under a single stress). The creep-rupture allowance "
-               f"is the required ratio R >= {st['required']:g}: the sustained stress of the wall "
-               f"must stay below 1/{st['required']:g} of its short-term strength (for aramid, 3 is "
-               "the stress ratio of the composite gas-cylinder standards, ISO/TR 13086-1). The radial stress "
-               "(-p at the bore) is outside this plane-stress criterion. Allowables from "
-               f"{s['allowables_source']}; their sources are in its docstring."),
+         ("p", wall_paragraph(a, s["allowables_source"])),
          ("table", ["allowable", "tension [MPa]", "compression [MPa]"],
           [["axial", a["axial_tension"] * MPA, a["axial_compression"] * MPA],
            ["hoop", a["hoop_tension"] * MPA, a["hoop_compression"] * MPA]]),

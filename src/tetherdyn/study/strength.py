@@ -13,8 +13,8 @@ wall stress can grow (proportional loading) before the wall reaches the failure 
 I is homogeneous of degree 2 in the stresses (for fixed signs), so R = 1 / sqrt(I); under a
 uniaxial stress R is simply allowable / stress. The radial stress (-p at the bore) is not part
 of this plane-stress criterion. The creep-rupture allowance is the required ratio
-(``WallAllowables.required_strength_ratio``, 3 for aramid): the sustained wall stress must stay
-below a third of the short-term envelope.
+(``WallAllowables.required_strength_ratio``; the default 3, for aramid, keeps the sustained
+wall stress below a third of the short-term envelope).
 """
 from __future__ import annotations
 
@@ -27,8 +27,7 @@ def allowables_of(tether: Tether) -> tuple[WallAllowables, str]:
     """The tether's wall allowables and where they come from (the scenario or the defaults)."""
     if tether.allowables is not None:
         return tether.allowables, "the scenario's [tether.allowables]"
-    return WallAllowables(), ("the default aramid/epoxy filament-wound wall "
-                              "(tetherdyn.scenarios.schema.tether.WallAllowables)")
+    return WallAllowables(), "the defaults (tetherdyn.scenarios.schema.tether.WallAllowables)"
 
 
 def tsai_hill_index(axial, hoop, allow: WallAllowables) -> np.ndarray:

@@ -48,6 +48,9 @@ class WallAllowables(Strict):
     carbon about 2.4; ISO/TR 13086-1:2011, Gas cylinders - Stress rupture of fibres and burst
     ratios) [R]: i.e. the sustained stress is knocked down to a third of the short-term
     strength.
+
+    ``material`` and ``source`` name the wall and where its numbers come from in the report's
+    strength section: give them with allowables of another wall.
     """
 
     axial_tension: Number(1.0e3, 1.0e11) = 840.0e6  # Pa, 0.6 x 1400 MPa
@@ -55,6 +58,11 @@ class WallAllowables(Strict):
     hoop_tension: Number(1.0e3, 1.0e11) = 560.0e6  # Pa, 0.4 x 1400 MPa
     hoop_compression: Number(1.0e3, 1.0e11) = 94.0e6  # Pa, 0.4 x 235 MPa
     required_strength_ratio: Number(1.0, 100.0) = 3.0  # -, creep rupture (aramid)
+    material: Annotated[str, Field(strict=True, min_length=1, max_length=200)] = "aramid/epoxy"
+    source: Annotated[str, Field(strict=True, max_length=1000)] = (
+        "60 : 40 axial and hoop layers [A] by netting analysis of the Kevlar 49/epoxy ply strengths "
+        "of Tsai and Hahn 1980 [R]; required ratio: the stress ratio for aramid of the composite "
+        "gas-cylinder standards, ISO/TR 13086-1 [R]")
 
 
 class FatigueCurve(Strict):
