@@ -13,7 +13,8 @@ with the deflection multiplied by the chosen factor (stated in the scene's title
 one span, at least a quarter of the height (room for their ticks), and can be drawn longer
 (ticks still true) for a tall, narrow scene. plotly draws a 3-D axis title on the middle of its
 axis, in line with the tick labels (no standoff in a 3-D scene), so the ticks are placed at round
-values outside the middle of each axis.
+values outside the middle of each axis, and the horizontal titles are short (x, y; what they mean
+is in the note under the scene): at true scale a 20 km tether's horizontal axes are short.
 """
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ PLOT_HEIGHT_PX = 700
 TICKS_PER_AXIS = 6  # about this many round tick steps over an axis
 # no tick within this distance of an axis' middle, where its title is (the title's half length
 # and a label's, in the scene's aspect-ratio units: 1 is about half the plot's height)
-TITLE_HALF_LENGTH = 0.2
+TITLE_HALF_LENGTH = 0.15
 MAX_TITLE_CLEARANCE = 0.35  # a fraction of the axis: the ticks near its ends always stay
 
 _TEMPLATE = """<div class="tetherdyn-view" id="{id}" style="font-family:sans-serif;font-size:14px">
@@ -132,8 +133,8 @@ function draw() {{
     scene: {{aspectmode: "manual",
       aspectratio: {{x: aspect[0], y: aspect[1], z: aspect[2]}},
       camera: {{eye: {{x: 0.6, y: -1.7, z: 0.25}}, projection: {{type: "orthographic"}}}},
-      xaxis: axis("x downwind", r[0], aspect[0]), yaxis: axis("y cross-wind", r[1], aspect[1]),
-      zaxis: axis("z altitude", r[2], aspect[2])}}}};
+      xaxis: axis("x", r[0], aspect[0]), yaxis: axis("y", r[1], aspect[1]),
+      zaxis: axis("altitude z", r[2], aspect[2])}}}};
   Plotly.react(plot, data, layout, {{responsive: true, displaylogo: false}});
   label.textContent = "t = " + D.t[k].toFixed(0) + " s";
 }}
@@ -189,9 +190,9 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     (default: the scenario's name)."""
     ds = source if hasattr(source, "data_vars") else read_dataset(source)
     data = view_data(ds, max_frames, title)
-    note = (f"Equal aspect (true scale) in {data['unit']} unless 'horizontal axes' stretches x and y "
-            "(their ticks stay true); the deflection from t = 0 is multiplied by the chosen factor. "
-            "Drag to rotate, scroll to zoom.")
+    note = (f"x downwind, y cross-wind, z up. Equal aspect (true scale) in {data['unit']} unless "
+            "'horizontal axes' stretches x and y (their ticks stay true); the deflection from t = 0 "
+            "is multiplied by the chosen factor. Drag to rotate, scroll to zoom.")
     options = "".join(f"<option value='{e}'{' selected' if e == DEFAULT_EXAGGERATION else ''}>{e}</option>"
                       for e in EXAGGERATIONS)
     stretches = "".join(f"<option value='{e}'>{e}</option>" for e in STRETCHES)
