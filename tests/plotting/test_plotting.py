@@ -290,9 +290,13 @@ def test_study_figures_read_right(tmp_path, figures):
     # the jet channel, untouched by the controller: its closed loop drawn visibly on its open loop
     assert assert_coinciding_curves_visible(figures[-1].axes[0]) == 1
     ds = ship_run()
-    P.plot_time_histories({"open": ds, "closed": ds}, "t", tmp_path / "d.png",
+    P.plot_time_histories({"closed": ds, "open": ds}, "t", tmp_path / "d.png",
                           {"ship_max_thrust_N": 2e6})
     history = figures[-1].axes  # the cross-wind axis never moves: not drawn, and said so
+    # the loops' curves coincide here: the closed loop drawn visibly over the wide open loop,
+    # whatever order the runs come in, and the legend starts with the open loop
+    assert all(assert_coinciding_curves_visible(ax) == 1 for ax in history)
+    assert history[0].get_legend().get_texts()[0].get_text().startswith("open loop")
     assert not any(line.get_label().endswith(", y") for ax in history for line in ax.lines)
     assert history[2].get_title().startswith("y: no ship motion")
     P.plot_shapes(ds, "s", tmp_path / "e.png")

@@ -45,6 +45,13 @@ def _style(loop: str):
     return LOOP_STYLE.get(loop, (None, "-", 1.4, loop))
 
 
+def _in_style_order(datasets: dict) -> list:
+    """``datasets`` items in LOOP_STYLE's order: the wide open-loop line under the closed-loop
+    ones (which stay visible where they coincide with it), one legend order in every figure."""
+    order = list(LOOP_STYLE)
+    return sorted(datasets.items(), key=lambda item: order.index(item[0]) if item[0] in order else len(order))
+
+
 def plot_stress_profile(profile: dict, required_ratio: float, path: Path,
                         allowables: dict | None = None) -> Path:
     """Steady stress components, with the tensile allowables divided by the required ratio
@@ -141,7 +148,7 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
             ax.set_ylabel(f"|{p['output'].replace('_', ' ')}| per wind\n[{p['unit']} per m/s]",
                           fontsize="small")
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize="small", ncol=2, loc="center left", bbox_to_anchor=(1.01, 0.5))
+            ax.legend(fontsize="small", ncol=2, loc="best", framealpha=0.9)  # inside: full-width panels
         axes[-1].set_xlabel("period 2 pi / omega [s]")
         axes[-1].invert_xaxis()
         fig.suptitle("frequency response from wind-band offsets to the critical parameters")
@@ -161,7 +168,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
         axes = fig.subplots(n, 1, sharex=True)
         first = next(iter(datasets.values()))
         moving = _moving_axes(datasets, position_floor(first))
-        for loop, ds in datasets.items():
+        for loop, ds in _in_style_order(datasets):
             color, ls, lw, label = _style(loop)
             t = ds["time"].values
             z = ds["balloon_altitude"].values
