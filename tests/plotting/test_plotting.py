@@ -378,6 +378,8 @@ def test_statistics_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+    legend = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
+    assert "open loop Gumbel fit" in legend  # the distribution by its name, not its key
     # a bootstrap band that runs away (upper bound 1e20 times the level) does not set the axis:
     # the peaks and the fitted levels do
     import dataclasses

@@ -26,6 +26,7 @@ from scipy import stats
 from tetherdyn.scenarios.schema.tether import FatigueCurve
 
 FIT_DISTRIBUTIONS = {"gev": "genextreme", "gumbel": "gumbel_r"}
+FIT_NAMES = {"gev": "GEV", "gumbel": "Gumbel"}  # as the figures and the report write them
 BOOTSTRAP_SEED = 20140  # the bootstrap intervals are reproducible
 BOOTSTRAP_CHUNK = 50  # pyextremes computes up to this many resamples without a process pool
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from tetherdyn.analysis.statistics import FIT_DISTRIBUTIONS, range_at_cycles
+from tetherdyn.analysis.statistics import FIT_DISTRIBUTIONS, FIT_NAMES, range_at_cycles
 from tetherdyn.plotting.common import new_figure, readable, save_figure
 
 COLOURS = {"open": "0.35", "closed": "tab:blue"}
@@ -45,7 +45,7 @@ def plot_extremes(samples: dict, fits: dict, label: str, unit: str, factor: floa
             grid = np.linspace(x[0] - 0.1 * np.ptp(x), x[-1] + 0.3 * np.ptp(x), 200)
             shown += [grid * factor, fit.levels * factor]
             dens.plot(_dist(fit).pdf(grid) / factor, grid * factor, color=colour,
-                      label=f"{loop} loop {fit.distribution.upper()} fit")
+                      label=f"{loop} loop {FIT_NAMES[fit.distribution]} fit")
             ret.plot(fit.periods, fit.levels * factor, "-", color=colour,
                      label=f"{loop} loop fit, {100 * fit.alpha:.0f} % interval")
             ret.fill_between(fit.periods, fit.lower * factor, fit.upper * factor, color=colour,
@@ -81,7 +81,7 @@ def plot_exceedance(samples: dict, fits: dict, limit: float, label: str, unit: s
             grid = np.linspace(0.0 if x[0] >= 0 else x[0], 1.3 * max(hi, limit), 200)
             sf = _dist(fit).sf(grid)
             ax.plot(grid * factor, np.where(sf >= MIN_PROBABILITY, sf, np.nan), "--", color=colour,
-                    label=f"{loop} loop, {fit.distribution.upper()} fit")
+                    label=f"{loop} loop, {FIT_NAMES[fit.distribution]} fit")
     ax.axvline(limit * factor, color="tab:red", lw=1.2, label=f"limit {limit * factor:g} {unit}")
     ax.set_yscale("log")
     ax.set_ylabel("P(peak > x) [-]")

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tetherdyn.analysis.statistics import FIT_NAMES
 from tetherdyn.plotting import statistics as PS
 from tetherdyn.scenarios.schema.tether import FatigueCurve
 from tetherdyn.study.facts import MPA
@@ -76,7 +77,7 @@ def turbulence_blocks(study: dict, outdir: Path, figs: dict) -> list:
                       in zip(item.get("levels", []), item.get("lower", []), item.get("upper", []))]
             levels += ["-"] * (len(RETURN_PERIODS) - len(levels))
             rows.append([loop, f"{label} [{unit}]", item["mean"] * factor, item["max"] * factor,
-                         item.get("distribution", item.get("fit_status", "-")), *levels,
+                         FIT_NAMES.get(item.get("distribution"), item.get("fit_status", "-")), *levels,
                          ex["limit"] * factor, f"{ex['exceeded']} of {ex['runs']}",
                          ex.get("fitted", math.nan)])
     b.append(("table", head, rows))
