@@ -417,6 +417,14 @@ def test_mode_figure_draws_the_listed_modes_each_scaled_to_one(tmp_path, figures
     listed += [row["mode"] for row in table["real"]]
     drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
     assert [int(ax.get_title().split(":")[0]) for ax in drawn] == listed
+    # a damping ratio for each oscillation, none for a real pole (its ratio is 1 by definition)
+    assert main(["modes", "vhatb-ship", "--set", "tether.elements=6", "--count", "1", "--wind", "design",
+                 "--json", "--plot", str(tmp_path / "vhatb")]) == 0
+    table = json.loads(capsys.readouterr().out)["design wind"]
+    drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
+    real = {row["mode"] for row in table["real"]}
+    assert real and all(("zeta" in ax.get_title()) != (int(ax.get_title().split(":")[0]) in real)
+                        for ax in drawn)
 
 
 def test_validation_figures_read_right(tmp_path, figures):

@@ -95,9 +95,10 @@ def plot_modes(modeset, outdir, modes: Sequence[int] | None = None) -> Path:
         ax.plot(value, r[:, 2] * factor, ".-", ms=3)
         lam = modeset.eigenvalues[m]
         zeta = "-" if abs(lam.real) <= ROUNDOFF * abs(lam) else f"{modeset.damping_ratio[m]:.3g}"
-        timing = (f"period {modeset.period[m]:.4g} s" if abs(lam.imag) > ROUNDOFF * abs(lam)
+        # a damping ratio only for an oscillation: a real pole's is 1 by definition
+        timing = (f"period {modeset.period[m]:.4g} s, zeta {zeta}" if abs(lam.imag) > ROUNDOFF * abs(lam)
                   else (f"real pole, time constant {-1 / lam.real:.3g} s" if lam.real else "rigid"))
-        ax.set_title(f"{m + 1}: {label}\n{timing}, zeta {zeta}", fontsize="small")
+        ax.set_title(f"{m + 1}: {label}\n{timing}", fontsize="small")
         ax.set_xlabel(f"shape {what} (largest = 1) [-]", fontsize="small")
         ax.set_ylabel(f"z [{unit}]")
         ax.grid(True, alpha=0.3)
