@@ -15,7 +15,14 @@ from test_plotting import ship_run
 
 from tetherdyn.cli import main
 from tetherdyn.io import write_dataset
-from tetherdyn.plotting.view3d import MAX_TITLE_CLEARANCE, TITLE_HALF_LENGTH, view_data, write_view
+from tetherdyn.plotting.view3d import (
+    CAMERA_EYE,
+    MAX_TITLE_CLEARANCE,
+    MIN_HORIZONTAL,
+    TITLE_HALF_LENGTH,
+    view_data,
+    write_view,
+)
 
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
 
@@ -91,17 +98,25 @@ def _scrub(page, element_id, frame, exaggeration):
     page.wait_for_timeout(800)
 
 
-def _assert_ticks_clear_of_titles(page):
+def _assert_ticks_clear_of_titles(page) -> list[str]:
     """plotly writes a 3-D axis title on the middle of the axis, in line with its tick labels: each
-    axis has round ticks (two at least), none in the middle where they would print over the title."""
+    axis has round ticks (two at least), none in the middle where they would print over the title,
+    and no labels where the first camera sees the axis too short for them and its title; returns
+    the axes with labels."""
     scene = page.evaluate("document.getElementById('tetherdyn-view-plot').layout.scene")
-    for a in "xyz":
-        ax, aspect = scene[f"{a}axis"], scene["aspectratio"][a]
+    eye = np.array(CAMERA_EYE) / np.linalg.norm(CAMERA_EYE)
+    labelled = []
+    for k, a in enumerate("xyz"):
+        ax = scene[f"{a}axis"]
+        need = TITLE_HALF_LENGTH / (scene["aspectratio"][a] * np.sqrt(1 - eye[k] ** 2))
         (lo, hi), vals = ax["range"], np.array(ax["tickvals"])
         assert vals.size >= 2 and np.all((vals >= lo) & (vals <= hi)), (a, vals, lo, hi)
         middle = np.abs((vals - lo) / (hi - lo) - 0.5)
-        assert np.all(middle >= min(MAX_TITLE_CLEARANCE, TITLE_HALF_LENGTH / aspect)), (a, vals, aspect)
+        assert np.all(middle >= min(MAX_TITLE_CLEARANCE, need)), (a, vals, need)
         assert [float(t) for t in ax["ticktext"]] == pytest.approx(vals)
+        assert ax["showticklabels"] == (need <= MAX_TITLE_CLEARANCE), (a, need)
+        labelled += [a] * ax["showticklabels"]
+    return labelled
 
 
 def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
@@ -115,12 +130,12 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     assert page.text_content("#tetherdyn-view-label") == "t = 0 s"
     scene = page.evaluate("document.getElementById('tetherdyn-view-plot').layout.scene")
     (x0, x1), (y0, y1), (z0, z1) = (scene[f"{a}axis"]["range"] for a in "xyz")
-    # the 1e-12 m cross-wind motion gets the same span as x (true scale), a quarter of the
+    # the 1e-12 m cross-wind motion gets the same span as x (true scale), MIN_HORIZONTAL of the
     # height at least: room for its ticks and title
-    assert x1 - x0 == pytest.approx(y1 - y0) and y1 - y0 >= 0.25 * (z1 - z0)
+    assert x1 - x0 == pytest.approx(y1 - y0) and y1 - y0 >= MIN_HORIZONTAL * (z1 - z0)
     assert scene["aspectratio"]["y"] == pytest.approx(scene["aspectratio"]["z"] * (y1 - y0) / (z1 - z0))
     assert "drawn x10" in page.evaluate("document.getElementById('tetherdyn-view-plot').layout.title.text")
-    _assert_ticks_clear_of_titles(page)
+    assert "z" in _assert_ticks_clear_of_titles(page)
     _scrub(page, "tetherdyn-view", 15, 10)
     moved = plot.screenshot(path=str(tmp_path / "view_scrubbed.png"))
     assert page.text_content("#tetherdyn-view-label") == f"t = {ds['time'].values[30]:.0f} s"
@@ -128,7 +143,7 @@ def test_view_renders_and_the_scrubber_moves_the_tether(browser, tmp_path):
     page.select_option("#tetherdyn-view-stretch", "5")  # the horizontal axes drawn 5 times longer
     page.wait_for_timeout(800)
     wide = plot.screenshot(path=str(tmp_path / "view_stretched.png"))
-    _assert_ticks_clear_of_titles(page)
+    assert {"x", "y"} <= set(_assert_ticks_clear_of_titles(page))  # long enough now for labels
     assert np.mean(np.abs(_pixels(wide) - _pixels(moved))) > 0.05, "the stretch changed nothing"
     page.click("#tetherdyn-view-play")
     page.wait_for_timeout(600)

@@ -10,10 +10,10 @@ ours beyond the frame update.
 
 Coordinates are shown at true scale (equal aspect) in km when the tether is longer than 5 km,
 with the deflection multiplied by the chosen factor (stated in the scene's title); x and y share
-one span, at least a quarter of the height (room for their ticks), and can be drawn longer
+one span, at least 0.4 of the height (room for their ticks and titles), and can be drawn longer
 (ticks still true) for a tall, narrow scene. plotly draws a 3-D axis title on the middle of its
 axis, in line with the tick labels (no standoff in a 3-D scene), so the ticks are placed at round
-values outside the middle of each axis, and the horizontal titles are short (x, y; what they mean
+values outside the middle of each axis, and the titles are short (x, y, z; what they mean
 is in the note under the scene): at true scale a 20 km tether's horizontal axes are short.
 """
 from __future__ import annotations
@@ -29,12 +29,15 @@ from tetherdyn.io.results import read_dataset
 MAX_FRAMES = 240
 EXAGGERATIONS = (1, 10, 100, 1000)
 STRETCHES = (1, 2, 5, 10)  # horizontal axes drawn longer: a 20 km tether is a thin line at true scale
-MIN_HORIZONTAL = 0.25  # smallest horizontal span of the scene, as a fraction of its height
+MIN_HORIZONTAL = 0.4  # smallest horizontal span of the scene, as a fraction of its height
 DEFAULT_EXAGGERATION = 10  # metres of motion on a 20 km tether are invisible at true scale
 PLOT_HEIGHT_PX = 700
+CAMERA_EYE = (0.6, -1.7, 0.25)  # the first view: from the side, looking cross-wind at the x-z plane
+FONT_PX = 14  # ticks, axis titles and legend of the scene (plotly's default 12 px reads small)
 TICKS_PER_AXIS = 6  # about this many round tick steps over an axis
 # no tick within this distance of an axis' middle, where its title is (the title's half length
-# and a label's, in the scene's aspect-ratio units: 1 is about half the plot's height)
+# and a label's, in the scene's aspect-ratio units as drawn from CAMERA_EYE: 1 is about half the
+# plot's height)
 TITLE_HALF_LENGTH = 0.15
 MAX_TITLE_CLEARANCE = 0.35  # a fraction of the axis: the ticks near its ends always stay
 
@@ -86,9 +89,12 @@ function ranges(f) {{
     return [mid - 0.5 * h - pad, mid + 0.5 * h + pad];
   }});
 }}
-function ticks(r, aspect) {{
-  // round values (1, 2 or 5 x 10^n apart) outside the middle of the axis, where its title goes
-  var clear = Math.min({max_clearance}, {title_half} / aspect), span = r[1] - r[0];
+var EYE = {eye}, EYE_NORM = Math.hypot(EYE[0], EYE[1], EYE[2]);
+function ticks(r, a, aspect) {{
+  // round values (1, 2 or 5 x 10^n apart) outside the middle of the axis, where its title goes;
+  // no labels on an axis seen nearly end-on (from the first camera), too short for them
+  var drawn = aspect * Math.sqrt(1 - Math.pow(EYE[a] / EYE_NORM, 2)), need = {title_half} / drawn;
+  var clear = Math.min({max_clearance}, need), span = r[1] - r[0];
   var raw = span / {ticks_per_axis}, p = Math.pow(10, Math.floor(Math.log10(raw)));
   var step = p * (raw / p <= 1 ? 1 : raw / p <= 2 ? 2 : raw / p <= 5 ? 5 : 10);
   var digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9)), vals = [], text = [];
@@ -96,10 +102,10 @@ function ticks(r, aspect) {{
     if (Math.abs((i * step - r[0]) / span - 0.5) < clear) continue;
     vals.push(i * step); text.push((i * step).toFixed(digits));
   }}
-  return {{tickmode: "array", tickvals: vals, ticktext: text}};
+  return {{tickmode: "array", tickvals: vals, ticktext: text, showticklabels: need <= {max_clearance}}};
 }}
-function axis(title, r, aspect) {{
-  return Object.assign({{title: {{text: title + " [" + D.unit + "]"}}, range: r}}, ticks(r, aspect));
+function axis(title, r, a, aspect) {{
+  return Object.assign({{title: {{text: title + " [" + D.unit + "]"}}, range: r}}, ticks(r, a, aspect[a]));
 }}
 function values(k) {{
   if (colour.value === "tension") return D.tension[k];
@@ -127,14 +133,14 @@ function draw() {{
   var h = +stretch.value, r = box[f];
   var spans = r.map(function(a, i) {{ return (a[1] - a[0]) * (i < 2 ? h : 1); }});
   var big = Math.max.apply(null, spans) / ZOOM, aspect = spans.map(function(v) {{ return v / big; }});
-  var layout = {{uirevision: "keep", margin: {{l: 0, r: 0, t: 30, b: 0}},
+  var layout = {{uirevision: "keep", margin: {{l: 0, r: 0, t: 30, b: 0}}, font: {{size: {font_px}}},
     title: {{text: D.title + (f > 1 ? " (deflection from t = 0 drawn x" + f + ")" : ""),
              font: {{size: 15}}}}, legend: {{x: 0, y: 1}},
     scene: {{aspectmode: "manual",
       aspectratio: {{x: aspect[0], y: aspect[1], z: aspect[2]}},
-      camera: {{eye: {{x: 0.6, y: -1.7, z: 0.25}}, projection: {{type: "orthographic"}}}},
-      xaxis: axis("x", r[0], aspect[0]), yaxis: axis("y", r[1], aspect[1]),
-      zaxis: axis("altitude z", r[2], aspect[2])}}}};
+      camera: {{eye: {{x: EYE[0], y: EYE[1], z: EYE[2]}}, projection: {{type: "orthographic"}}}},
+      xaxis: axis("x", r[0], 0, aspect), yaxis: axis("y", r[1], 1, aspect),
+      zaxis: axis("z", r[2], 2, aspect)}}}};
   Plotly.react(plot, data, layout, {{responsive: true, displaylogo: false}});
   label.textContent = "t = " + D.t[k].toFixed(0) + " s";
 }}
@@ -190,7 +196,7 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     (default: the scenario's name)."""
     ds = source if hasattr(source, "data_vars") else read_dataset(source)
     data = view_data(ds, max_frames, title)
-    note = (f"x downwind, y cross-wind, z up. Equal aspect (true scale) in {data['unit']} unless "
+    note = (f"x downwind, y cross-wind, z up (altitude). Equal aspect (true scale) in {data['unit']} unless "
             "'horizontal axes' stretches x and y (their ticks stay true); the deflection from t = 0 "
             "is multiplied by the chosen factor. Drag to rotate, scroll to zoom.")
     options = "".join(f"<option value='{e}'{' selected' if e == DEFAULT_EXAGGERATION else ''}>{e}</option>"
@@ -198,8 +204,9 @@ def view_fragment(source, element_id: str = "tetherdyn-view", title: str | None 
     stretches = "".join(f"<option value='{e}'>{e}</option>" for e in STRETCHES)
     return _TEMPLATE.format(id=html.escape(element_id), last=len(data["t"]) - 1,
                             exag_options=options, stretch_options=stretches, height=PLOT_HEIGHT_PX, note=note,
-                            min_horizontal=MIN_HORIZONTAL, ticks_per_axis=TICKS_PER_AXIS,
-                            title_half=TITLE_HALF_LENGTH, max_clearance=MAX_TITLE_CLEARANCE,
+                            min_horizontal=MIN_HORIZONTAL, ticks_per_axis=TICKS_PER_AXIS, font_px=FONT_PX,
+                            eye=list(CAMERA_EYE), title_half=TITLE_HALF_LENGTH,
+                            max_clearance=MAX_TITLE_CLEARANCE,
                             data=json.dumps(data, separators=(",", ":")).replace("</", "<\\/"))
 
 
