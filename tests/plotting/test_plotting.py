@@ -171,6 +171,28 @@ def assert_axes_read_right(fig):
             assert np.all((y[ok] >= y0 - tol_y) & (y[ok] <= y1 + tol_y)), (line.get_label(), y0, y1)
 
 
+def assert_coinciding_curves_visible(ax) -> int:
+    """Where two curves coincide (within 1 % on at least 5 % of their points), the one drawn over
+    the other is at least 1.5 pt narrower (the one under it shows either side) or a dashed line of
+    another colour; returns the number of coinciding pairs."""
+    lines = sorted((line for line in ax.lines if line.get_transform() == ax.transData),
+                   key=lambda line: line.get_zorder())  # matplotlib's drawing order (stable sort)
+    pairs = 0
+    for i, under in enumerate(lines):
+        for over in lines[i + 1:]:
+            a, b = (np.asarray(line.get_ydata(), float) for line in (under, over))
+            if a.shape != b.shape or not np.array_equal(under.get_xdata(), over.get_xdata()):
+                continue
+            both = np.isfinite(a) & np.isfinite(b)
+            if np.sum(both & (np.abs(a - b) <= 0.01 * np.abs(a))) < 0.05 * max(np.sum(both), 1):
+                continue
+            pairs += 1
+            narrower = under.get_linewidth() - over.get_linewidth() >= 1.5
+            dashed = over.get_linestyle() not in ("-", "solid") and over.get_color() != under.get_color()
+            assert narrower or dashed, f"{over.get_label()!r} hides {under.get_label()!r}"
+    return pairs
+
+
 def test_run_figures_read_right(tmp_path, figures):
     files = plot_run(ship_run(), tmp_path)
     assert [p.name for p in files] == FILES + ["ship.png"]
@@ -263,12 +285,18 @@ def test_study_figures_read_right(tmp_path, figures):
                        tmp_path / "b.png", {"balloon drag coefficient": 0.2})
     omega = np.logspace(-3, 0, 50)
     panel = {"output": "balloon_altitude", "unit": "m", "channels": ["wind_x_full", "wind_x_jet"],
-             "open": [10 / (1 + omega), 5 / (1 + omega)], "closed": [3 / (1 + omega), 1 / (1 + omega)]}
+             "open": [10 / (1 + omega), 5 / (1 + omega)], "closed": [3 / (1 + omega), 5 / (1 + omega)]}
     P.plot_frequency_responses({"omega_rad_s": omega, "panels": [panel]}, tmp_path / "c.png")
+    # the jet channel, untouched by the controller: its closed loop drawn visibly on its open loop
+    assert assert_coinciding_curves_visible(figures[-1].axes[0]) == 1
     ds = ship_run()
-    P.plot_time_histories({"open": ds, "closed": ds}, "t", tmp_path / "d.png",
+    P.plot_time_histories({"closed": ds, "open": ds}, "t", tmp_path / "d.png",
                           {"ship_max_thrust_N": 2e6})
     history = figures[-1].axes  # the cross-wind axis never moves: not drawn, and said so
+    # the loops' curves coincide here: the closed loop drawn visibly over the wide open loop,
+    # whatever order the runs come in, and the legend starts with the open loop
+    assert all(assert_coinciding_curves_visible(ax) == 1 for ax in history)
+    assert history[0].get_legend().get_texts()[0].get_text().startswith("open loop")
     assert not any(line.get_label().endswith(", y") for ax in history for line in ax.lines)
     assert history[2].get_title().startswith("y: no ship motion")
     P.plot_shapes(ds, "s", tmp_path / "e.png")
@@ -350,6 +378,8 @@ def test_statistics_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+    legend = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
+    assert "open loop Gumbel fit" in legend  # the distribution by its name, not its key
     # a bootstrap band that runs away (upper bound 1e20 times the level) does not set the axis:
     # the peaks and the fitted levels do
     import dataclasses
@@ -387,6 +417,14 @@ def test_mode_figure_draws_the_listed_modes_each_scaled_to_one(tmp_path, figures
     listed += [row["mode"] for row in table["real"]]
     drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
     assert [int(ax.get_title().split(":")[0]) for ax in drawn] == listed
+    # a damping ratio for each oscillation, none for a real pole (its ratio is 1 by definition)
+    assert main(["modes", "vhatb-ship", "--set", "tether.elements=6", "--count", "1", "--wind", "design",
+                 "--json", "--plot", str(tmp_path / "vhatb")]) == 0
+    table = json.loads(capsys.readouterr().out)["design wind"]
+    drawn = [ax for ax in figures[-1].axes if ax.get_visible()]
+    real = {row["mode"] for row in table["real"]}
+    assert real and all(("zeta" in ax.get_title()) != (int(ax.get_title().split(":")[0]) in real)
+                        for ax in drawn)
 
 
 def test_validation_figures_read_right(tmp_path, figures):
@@ -443,6 +481,8 @@ def test_control_figures_read_right(tmp_path, figures):
     assert len(figures) == 3
     for fig in figures:
         assert_axes_read_right(fig)
+    # the lean's closed loop coincides with its open loop at short periods (out of the LQR's band)
+    assert sum(assert_coinciding_curves_visible(ax) for ax in figures[0].axes) > 0
     for ax in figures[0].axes:
         magnitudes = np.concatenate([line.get_ydata() for line in ax.lines])
         shown = magnitudes[np.isfinite(magnitudes)]

@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from tetherdyn.plotting.common import (
-    DYNAMIC_RANGE,
     blank_figure,
     force_floor,
+    plot_open_closed,
     position_floor,
     readable,
     save_figure,
@@ -43,6 +43,13 @@ def _save(fig, path: Path) -> Path:
 
 def _style(loop: str):
     return LOOP_STYLE.get(loop, (None, "-", 1.4, loop))
+
+
+def _in_style_order(datasets: dict) -> list:
+    """``datasets`` items in LOOP_STYLE's order: the wide open-loop line under the closed-loop
+    ones (which stay visible where they coincide with it), one legend order in every figure."""
+    order = list(LOOP_STYLE)
+    return sorted(datasets.items(), key=lambda item: order.index(item[0]) if item[0] in order else len(order))
 
 
 def plot_stress_profile(profile: dict, required_ratio: float, path: Path,
@@ -125,8 +132,8 @@ def position_floor_m(row: dict) -> float:
 
 def plot_frequency_responses(fr: dict, path: Path) -> Path:
     """Bode magnitude |G(j omega)| from each wind band to each critical parameter, open loop
-    (solid) vs closed loop (dashed), one panel per parameter (``fr`` of
-    :func:`tetherdyn.study.linear.linear_section`)."""
+    (pale bands) vs closed loop (thin lines over them: :func:`.common.plot_open_closed`), one panel
+    per parameter (``fr`` of :func:`tetherdyn.study.linear.linear_section`)."""
     import matplotlib as mpl  # noqa: PLC0415 (matplotlib: the optional plot extra)
 
     omega = np.asarray(fr["omega_rad_s"])
@@ -136,17 +143,12 @@ def plot_frequency_responses(fr: dict, path: Path) -> Path:
         fig = _figure(len(panels), width=10.0, height=2.8)
         axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
         for ax, p in zip(axes, panels):
-            # below DYNAMIC_RANGE of the peak: roll-off nobody designs for, left out
-            floor = DYNAMIC_RANGE * max(float(np.max(p["open"])), float(np.max(p["closed"])))
-            for k, ch in enumerate(p["channels"]):
-                for loop, style, lw in (("open", "-", 1.8), ("closed", "--", 1.4)):
-                    g = np.asarray(p[loop][k], float)
-                    ax.loglog(period, np.where(g >= floor, g, np.nan), style, color=f"C{k}", lw=lw,
-                              label=f"{ch.replace('_', ' ')}, {loop}")
+            plot_open_closed(ax, period, [(ch.replace("_", " "), p["open"][k], p["closed"][k])
+                                          for k, ch in enumerate(p["channels"])])
             ax.set_ylabel(f"|{p['output'].replace('_', ' ')}| per wind\n[{p['unit']} per m/s]",
                           fontsize="small")
             ax.grid(True, which="both", alpha=0.3)
-            ax.legend(fontsize="small", ncol=2, loc="center left", bbox_to_anchor=(1.01, 0.5))
+            ax.legend(fontsize="small", ncol=2, loc="best", framealpha=0.9)  # inside: full-width panels
         axes[-1].set_xlabel("period 2 pi / omega [s]")
         axes[-1].invert_xaxis()
         fig.suptitle("frequency response from wind-band offsets to the critical parameters")
@@ -166,7 +168,7 @@ def plot_time_histories(datasets: dict, title: str, path: Path, limits: dict | N
         axes = fig.subplots(n, 1, sharex=True)
         first = next(iter(datasets.values()))
         moving = _moving_axes(datasets, position_floor(first))
-        for loop, ds in datasets.items():
+        for loop, ds in _in_style_order(datasets):
             color, ls, lw, label = _style(loop)
             t = ds["time"].values
             z = ds["balloon_altitude"].values
