@@ -34,7 +34,7 @@ class DoylePlant:
 
 class Gain:  # the part of an LqrDesign the loop reads
     def __init__(self, K):
-        self.K, self.integral = K, None
+        self.K, self.integral, self.rolloff = K, None, None
 
 
 def doyle_lqg(f: float, sigma: float, recovery: float = 0.0) -> LqgDesign:

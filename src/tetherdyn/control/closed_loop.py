@@ -59,10 +59,12 @@ class LqrController:
     limit_motion: bool = True  # enforce the speed and acceleration limits (not in the open loop)
     # dynamic parts, each optional: integrators (tetherdyn.control.integral.Integrators), a
     # state estimator from sensors in place of the true state (tetherdyn.control.lqg), MPC in
-    # place of the linear law (tetherdyn.control.mpc)
+    # place of the linear law (tetherdyn.control.mpc), the thrusters' filter of a roll-off
+    # designed into the gain (tetherdyn.control.rolloff.Rolloff, on the linear law)
     integrators: object | None = None
     estimator: object | None = None
     mpc: object | None = None
+    rolloff: object | None = None
     log: dict = field(default_factory=lambda: {"time": [], "command": [], "thrust": [], "limited": [],
                                                "velocity": [], "acceleration": []})
 
@@ -73,6 +75,8 @@ class LqrController:
             du = self.mpc.command(dx, self.integrators)
         else:
             du = -self.K @ dx + (self.integrators.feedback() if self.integrators is not None else 0.0)
+            if self.rolloff is not None:
+                du = self.rolloff.filtered(du)
         command = self.u0.copy()
         command[self.axes] += du
         force = ship_external_force(self.model, t, y)
@@ -86,6 +90,8 @@ class LqrController:
             self.integrators.update(dx, du, applied[self.axes] - self.u0[self.axes])
         if self.estimator is not None:
             self.estimator.applied(applied[self.axes] - self.u0[self.axes])
+        if self.rolloff is not None:
+            self.rolloff.applied(applied[self.axes] - self.u0[self.axes])
         self.log["time"].append(t)
         self.log["command"].append(command)
         self.log["thrust"].append(applied)
@@ -120,11 +126,13 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     :func:`tetherdyn.control.integral.controller_integrators`). With ``lqg`` (an LqgDesign
     of :mod:`tetherdyn.control.lqg`) a Kalman filter on noisy, sampled, delayed sensors
     replaces the true state; ``mpc`` (an MpcLaw of :mod:`tetherdyn.control.mpc`) replaces
-    the linear law.
+    the linear law; a design with a roll-off gets its thrusters' filter
+    (:class:`tetherdyn.control.rolloff.Rolloff`).
     """
     from tetherdyn.control.integral import controller_integrators  # noqa: PLC0415
     from tetherdyn.control.lqg import DelayedKalman, EstimatedMotion  # noqa: PLC0415
     from tetherdyn.control.motion import REFERENCE_STATES, is_motion, motion_controller  # noqa: PLC0415
+    from tetherdyn.control.rolloff import Rolloff  # noqa: PLC0415
 
     if is_motion(design):  # the DP reference's acceleration (control/motion.py)
         n = len(design.state_names) - len(REFERENCE_STATES)
@@ -149,9 +157,10 @@ def controller_from_design(design, model, limits: ShipLimits, interval: float, *
     integrators, state0 = controller_integrators(None if open_loop else design.integral, index,
                                                  model.state_names(), state0, interval)
     estimator = DelayedKalman(lqg, model, state0, index) if lqg is not None and not open_loop else None
+    rolloff = Rolloff(design.rolloff, interval) if design.rolloff is not None and not open_loop else None
     return LqrController(K=K, x0=state0, u0=thrust0, axes=axes, model=model, limits=limits,
                          interval=interval, limit_motion=not open_loop, integrators=integrators,
-                         estimator=estimator, mpc=None if open_loop else mpc)
+                         estimator=estimator, mpc=None if open_loop else mpc, rolloff=rolloff)
 
 
 def controller_for(scenario, model=None, gain_file=None) -> LqrController:

@@ -58,6 +58,11 @@ def design_dataset(design: LqrDesign, scenario_toml: str = ""):
                                         "allowance": gains.allowance, "anti_windup": gains.anti_windup,
                                         "tracking_time": gains.tracking_time})
         attrs["law"] = "u = u0 - K (y - x0) - Ki xi, xi' = Ci (y - x0)"
+    if design.rolloff is not None:  # a roll-off designed into the gain: its corner and K_f
+        data["Kf"] = var(("control", "control_in"), design.rolloff.Kf, "1", "gain on the thrusters' filter")
+        coords["control_in"] = design.control_names
+        attrs["rolloff_rad_s"] = design.rolloff.corner
+        attrs["law"] += "; thrust low-passed: u_k = Ad u_(k-1) + (I - Ad) u, Ad = exp(-(I + Kf) rolloff dt)"
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -91,7 +96,7 @@ def load_design(path) -> tuple[LqrDesign, str]:
         cost_weights=ds["cost_weight"].values, thrust_weights=ds["thrust_weight"].values,
         weights=json.loads(ds.attrs["weights"]), scenario_name=str(ds.attrs["scenario_name"]),
         solver=str(ds.attrs["solver"]), info=json.loads(ds.attrs.get("info", "{}")),
-        integral=_integral_gains(ds))
+        integral=_integral_gains(ds), rolloff=_rolloff_gains(ds))
     return design, str(ds.attrs.get("scenario_toml", ""))
 
 
@@ -107,6 +112,15 @@ def _integral_gains(ds):
                          station=np.array(settings["station"], float), allowance=float(settings["allowance"]),
                          anti_windup=str(settings["anti_windup"]),
                          tracking_time=float(settings["tracking_time"]))
+
+
+def _rolloff_gains(ds):
+    """The RolloffGains stored in a design file, or None (a design without roll-off)."""
+    if "Kf" not in ds.variables:
+        return None
+    from tetherdyn.control.rolloff import RolloffGains  # noqa: PLC0415
+
+    return RolloffGains(corner=float(ds.attrs["rolloff_rad_s"]), Kf=ds["Kf"].values)
 
 
 def check_fits(design: LqrDesign, design_toml: str, scenario, model, path) -> None:

@@ -48,12 +48,12 @@ from tetherdyn.control.lqr import (
     LqrDesign,
     LqrProblem,
     asdict_weights,
-    checked_gain,
     cost_matrices,
     lqr_problem,
     resolve_weights,
     steady_thrust,
 )
+from tetherdyn.control.rolloff import designed_gain
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.schema.control import ControlWeights, IntegralAction
 
@@ -130,8 +130,9 @@ def augmented_problem(p: LqrProblem, Ci: np.ndarray, allowance: float) -> tuple[
 
 def design_integral_lqr(lm, weights: ControlWeights | dict | None = None,
                         integral: IntegralAction | None = None, *,
-                        max_thrust: float | None = None) -> LqrDesign:
-    """LQR with integrators of ``integral.outputs`` (module docstring).
+                        max_thrust: float | None = None, rolloff: float | None = None) -> LqrDesign:
+    """LQR with integrators of ``integral.outputs`` (module docstring); with ``rolloff``
+    [rad/s] designed with the thrusters' filter of that corner (:mod:`tetherdyn.control.rolloff`).
 
     Returns an :class:`LqrDesign` whose ``K`` is the state part of the augmented gain,
     ``integral`` the :class:`IntegralGains`, ``poles`` the augmented closed loop's and ``S``
@@ -153,17 +154,17 @@ def design_integral_lqr(lm, weights: ControlWeights | dict | None = None,
     seen[: cz.shape[0], :n] = np.sqrt(p.cost_weights)[:, None] * cz
     seen[cz.shape[0]:, n:] = rows
     names = list(lm.input_names[: lm.n_control])
-    K, S, poles, solver, residual = checked_gain(aug, w.effort, names, seen)
+    K, S, poles, open_poles, solver, residual, filt = designed_gain(aug, w.effort, names, seen, rolloff)
     gains = IntegralGains(Ki=K[:, n:], Ci=Ci, outputs=outputs, station=np.array(integral.station, float),
                           allowance=integral.allowance, anti_windup=integral.anti_windup,
                           tracking_time=integral.tracking_time)
     return LqrDesign(
-        K=K[:, :n], S=S[:n, :n], poles=poles, open_loop_poles=np.linalg.eigvals(aug.A),
+        K=K[:, :n], S=S[:n, :n], poles=poles, open_loop_poles=open_poles,
         state_names=list(lm.state_names), control_names=names, x0=np.asarray(lm.x0, float).copy(),
         u0=steady_thrust(lm), cost_outputs=p.cost_outputs, cost_weights=p.cost_weights,
         thrust_weights=p.thrust_weights, weights=asdict_weights(w, max_thrust),
         scenario_name=getattr(lm, "scenario_name", ""), solver=solver,
-        info={"riccati_residual": residual}, integral=gains)
+        info={"riccati_residual": residual}, integral=gains, rolloff=filt)
 
 
 def augmented_sampled(Phi: np.ndarray, Gamma: np.ndarray, Ci: np.ndarray, dt: float

@@ -255,29 +255,35 @@ class EstimatedMotion:
 
 
 def controller_matrices(lqg: LqgDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(Ac, Bc, Cc, Dc) of the LQG controller y_k -> u_k, state [z, samples, inputs, xi]:
+    """(Ac, Bc, Cc, Dc) of the LQG controller y_k -> u_k, state [z, samples, inputs, xi, u_prev]:
     the estimator steps and the law u = -K x^ - K_i xi (integrators xi += dt C_i x^, no
-    limits), found by applying the (linear) step functions to unit vectors."""
+    limits), through the thrusters' filter u_k = A_d u_{k-1} + (I - A_d) u of a design with a
+    roll-off (:mod:`tetherdyn.control.rolloff`; u_prev its state, absent without), found by
+    applying the (linear) step functions to unit vectors."""
     d = lqg.design
     gains = d.integral
     n, p, c, m = lqg.Phi.shape[0], lqg.n_meas, lqg.Gamma.shape[1], lqg.delay
     n_i = 0 if gains is None else gains.Ci.shape[0]
-    sizes = [n, m * p, m * c, n_i]
+    Ad = None if d.rolloff is None else d.rolloff.sampled(lqg.interval)
+    n_f = 0 if Ad is None else c
+    sizes = [n, m * p, m * c, n_i, n_f]
     ns = sum(sizes)
 
     def unpack(v):
         z, rest = v[:n], v[n:]
         samples, rest = rest[: m * p].reshape(m, p), rest[m * p:]
-        inputs, xi = rest[: m * c].reshape(m, c), rest[m * c:]
-        return EstimatorState(z, samples, inputs), xi
+        inputs, rest = rest[: m * c].reshape(m, c), rest[m * c:]
+        return EstimatorState(z, samples, inputs), rest[:n_i], rest[n_i:]
 
     def step(v, y):
-        s, xi = unpack(v)
+        s, xi, u_prev = unpack(v)
         x, zf = estimate_step(lqg, s, y)
         u = -d.K @ x - (gains.Ki @ xi if n_i else 0.0)
+        if n_f:
+            u = Ad @ u_prev + u - Ad @ u
         s2 = advance_step(lqg, s, zf, y, u)
         xi2 = xi + lqg.interval * (gains.Ci @ x) if n_i else xi
-        return np.concatenate([s2.z, s2.samples.ravel(), s2.inputs.ravel(), xi2]), u
+        return np.concatenate([s2.z, s2.samples.ravel(), s2.inputs.ravel(), xi2, u[:n_f]]), u
 
     Ac, Cc = np.empty((ns, ns)), np.empty((c, ns))
     for j in range(ns):
@@ -305,16 +311,22 @@ def lqg_loop(lqg: LqgDesign):
 
 def state_feedback_loop(Phi: np.ndarray, Gamma: np.ndarray, design, interval: float):
     """The sampled state-feedback loop at the plant input, K_a (zI - Phi_a)^-1 Gamma_a
-    (with the integrators of the design, as implemented)."""
+    (with the integrators of the design, as implemented); with a roll-off the law's thrust
+    passes the thrusters' filter (:mod:`tetherdyn.control.rolloff`) before the loop's break."""
     import control  # noqa: PLC0415
 
     from tetherdyn.control.integral import augmented_sampled  # noqa: PLC0415
 
-    if design.integral is None:
-        return control.ss(Phi, Gamma, design.K, np.zeros((design.K.shape[0], Gamma.shape[1])), interval)
-    Pa, Ga = augmented_sampled(Phi, Gamma, design.integral.Ci, interval)
-    Ka = np.hstack([design.K, design.integral.Ki])
-    return control.ss(Pa, Ga, Ka, np.zeros((Ka.shape[0], Ga.shape[1])), interval)
+    Pa, Ga, Ka = Phi, Gamma, design.K
+    if design.integral is not None:
+        Pa, Ga = augmented_sampled(Phi, Gamma, design.integral.Ci, interval)
+        Ka = np.hstack([design.K, design.integral.Ki])
+    nc = Ka.shape[0]
+    loop = control.ss(Pa, Ga, Ka, np.zeros((nc, Ga.shape[1])), interval)
+    if design.rolloff is None:
+        return loop
+    Ad = design.rolloff.sampled(interval)  # u = -(filter)(Ka x): the filter in series
+    return control.ss(Ad, np.eye(nc) - Ad, Ad, np.eye(nc) - Ad, interval) * loop
 
 
 def sampled_omega(interval: float, n: int = 1500) -> np.ndarray:

@@ -68,6 +68,9 @@ class LqrDesign:
     # integral action (tetherdyn.control.integral.IntegralGains) or None; K is then the
     # state part of the augmented gain, ``poles`` the augmented loop's
     integral: object | None = None
+    # a roll-off designed into the gain (tetherdyn.control.rolloff.RolloffGains) or None; K
+    # (and K_i) are then the static gain the thrusters' filter tracks, K_eff
+    rolloff: object | None = None
 
     @property
     def max_real_pole(self) -> float:
@@ -268,26 +271,30 @@ def checked_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.
 
 
 def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
-               max_thrust: float | None = None) -> LqrDesign:
+               max_thrust: float | None = None, rolloff: float | None = None) -> LqrDesign:
     """LQR gain on the control inputs of ``lm`` for the Bryson cost of ``weights``.
 
     ``max_thrust`` [N] is the thrust allowance when ``weights.thrust`` is not set (the
     ship's ``max_thrust``). Raises :class:`ScenarioError` when an unstable or marginal
     mode cannot be moved by the thrust or is not seen by the cost (then no stabilising
-    solution exists: add a cost output that sees it, e.g. the ship displacement).
+    solution exists: add a cost output that sees it, e.g. the ship displacement). With
+    ``rolloff`` [rad/s] the gain is designed with the thrusters' filter of that corner
+    (:mod:`tetherdyn.control.rolloff`).
     """
+    from tetherdyn.control.rolloff import designed_gain  # noqa: PLC0415 (it builds on this module)
+
     w = resolve_weights(weights)
     p = lqr_problem(lm, w, max_thrust)
     cz, _ = cost_matrices(lm, p.cost_outputs)
-    K, S, poles, solver, residual = checked_gain(p, w.effort, list(lm.input_names[: lm.n_control]),
-                                                 np.sqrt(p.cost_weights)[:, None] * cz)
+    K, S, poles, open_poles, solver, residual, gains = designed_gain(
+        p, w.effort, list(lm.input_names[: lm.n_control]), np.sqrt(p.cost_weights)[:, None] * cz, rolloff)
     return LqrDesign(
-        K=K, S=S, poles=poles, open_loop_poles=np.linalg.eigvals(p.A), state_names=list(lm.state_names),
+        K=K, S=S, poles=poles, open_loop_poles=open_poles, state_names=list(lm.state_names),
         control_names=list(lm.input_names[: lm.n_control]), x0=np.asarray(lm.x0, float).copy(),
         u0=steady_thrust(lm), cost_outputs=p.cost_outputs, cost_weights=p.cost_weights,
         thrust_weights=p.thrust_weights, weights=asdict_weights(w, max_thrust),
         scenario_name=getattr(lm, "scenario_name", ""), solver=solver,
-        info={"riccati_residual": residual})
+        info={"riccati_residual": residual}, rolloff=gains)
 
 
 def asdict_weights(w: ControlWeights, max_thrust: float | None) -> dict:

@@ -158,6 +158,9 @@ class Estimator(Strict):
     # the filter recovers it with little fictitious noise; docs/control.md, section 10)
     weights: EstimatorWeights = Field(default_factory=lambda: EstimatorWeights(ship_speed=0.5))
     seed: Annotated[int, Field(strict=True, ge=0)] = 0  # measurement-noise generator
+    # rad/s, corner of a first-order low-pass on each thrust command designed into the gain
+    # (the filter states in the LQR; docs/control.md, section 10); none: no roll-off
+    rolloff: Optional[Number(0.0, 1.0e6, above=True)] = None
 
     checks: ClassVar[tuple[Check, ...]] = (
         lambda v: f"use = {v('use')}: each sensor at most once"

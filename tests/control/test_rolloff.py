@@ -1,0 +1,174 @@
+"""A roll-off designed into the gain (control/rolloff.py): the infinitely fast filter gives back
+the plain design, the margin is taken at the physical thrust (the filter's output), the filter
+state is the controller's own (known exactly) and the estimate still converges."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_kalman import oscillator_lqg
+
+from tetherdyn.control.lqg import (
+    advance_step,
+    controller_matrices,
+    estimate_step,
+    initial_state,
+    sampled_omega,
+    state_feedback_loop,
+)
+from tetherdyn.control.lqr import design_lqr
+from tetherdyn.control.margins import disk_margin
+from tetherdyn.control.performance import SampledPlant
+from tetherdyn.control.rolloff import Rolloff, RolloffGains
+from tetherdyn.errors import ScenarioError
+
+DT = 0.5  # s
+WEIGHTS = {"stress": 1.0, "ship_displacement": 1.0, "ship_speed": 1.0, "thrust": 1.0}
+
+
+class ShipAndMass:
+    """A ship (node0, 1 kg) tied by a spring (1 N/m) to a lightly damped mass (node1, 0.5 kg):
+    the part of the linear-model contract design_lqr reads; output max_stress = spring force."""
+
+    state_names = ["node0.x", "node1.x", "node0.vx", "node1.vx"]
+    A = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0],
+                  [-1.0, 1.0, -0.01, 0.0], [2.0, -2.0, 0.0, -0.02]])
+    B = np.array([[0.0], [0.0], [1.0], [0.0]])
+    C = np.array([[-1.0, 1.0, 0.0, 0.0]])
+    D = np.zeros((1, 1))
+    input_names = ["thrust_x"]
+    output_names = ["max_stress"]
+    n_control = 1
+    x0 = np.zeros(4)
+
+
+class Design:  # the part of an LqrDesign the loops read
+    def __init__(self, K, rolloff=None):
+        self.K, self.integral, self.rolloff = np.atleast_2d(K), None, rolloff
+
+
+def test_an_infinitely_fast_filter_gives_back_the_plain_design():
+    """Corner 1e5 rad/s (tau = 1e-5 s): the gain K_eff the filter tracks and the sampled loop's
+    disk margin equal the plain LQR's (the singular perturbation's reduced problem)."""
+    plain = design_lqr(ShipAndMass, WEIGHTS)
+    fast = design_lqr(ShipAndMass, WEIGHTS, rolloff=1.0e5)
+    assert plain.rolloff is None and fast.rolloff.corner == 1.0e5
+    np.testing.assert_allclose(fast.K, plain.K, rtol=1e-4)
+    assert np.max(np.abs(fast.rolloff.sampled(DT))) < 1e-12  # the sampled filter passes straight through
+    p = SampledPlant.from_linear_model(ShipAndMass, DT)
+    om = sampled_omega(DT)
+    margins = [disk_margin(state_feedback_loop(p.Phi, p.Gamma_u, d, DT), om) for d in (plain, fast)]
+    assert margins[1] == pytest.approx(margins[0], rel=1e-4)  # both O(tau |A|) off
+    slow = design_lqr(ShipAndMass, WEIGHTS, rolloff=0.3)
+    assert np.max(np.abs(slow.K - plain.K)) > 1e-2 * np.max(np.abs(plain.K))  # a real change
+
+
+def test_the_margin_is_taken_at_the_physical_thrust():
+    """The sampled state-feedback loop with the roll-off is the filter's output against the
+    plant: L(z) = (1 - a) z / (z - a) K (zI - Phi)^-1 Gamma, a = exp(-(1 + K_f) omega_c dt),
+    and its disk margin is min over omega of 2 |1 + L| / |1 - L| (SISO)."""
+    d = design_lqr(ShipAndMass, WEIGHTS, rolloff=0.3)
+    a = math.exp(-(1.0 + d.rolloff.Kf[0, 0]) * 0.3 * DT)
+    assert d.rolloff.sampled(DT)[0, 0] == pytest.approx(a, rel=1e-12)
+    p = SampledPlant.from_linear_model(ShipAndMass, DT)
+    om = sampled_omega(DT, 400)
+    z = np.exp(1j * om * DT)
+    L = np.array([(1.0 - a) * zk / (zk - a) * (d.K @ np.linalg.solve(zk * np.eye(4) - p.Phi, p.Gamma_u))[0, 0]
+                  for zk in z])
+    expected = float(np.min(2.0 * np.abs(1.0 + L) / np.abs(1.0 - L)))
+    assert disk_margin(state_feedback_loop(p.Phi, p.Gamma_u, d, DT), om) == pytest.approx(expected, rel=1e-9)
+
+
+def rolled_off_lqg(delay: int):
+    lqg = oscillator_lqg(delay)
+    lqg.design = Design([[1.0, 2.0]], RolloffGains(corner=2.0, Kf=np.array([[0.3]])))  # a stable loop
+    return lqg
+
+
+def test_controller_matrices_reproduce_the_running_filter():
+    """The state-space controller of the margins equals the running estimator's steps followed
+    by the running controller's filter (Rolloff), its last state the thrust last applied."""
+    lqg = rolled_off_lqg(1)
+    Ac, Bc, Cc, Dc = controller_matrices(lqg)
+    filt = Rolloff(lqg.design.rolloff, lqg.interval)
+    s, v = initial_state(lqg), np.zeros(Ac.shape[0])
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        y = rng.standard_normal(1)
+        xhat, zf = estimate_step(lqg, s, y)
+        u = filt.filtered(-lqg.design.K @ xhat)
+        filt.applied(u)
+        np.testing.assert_allclose(Cc @ v + Dc @ y, u, atol=1e-12)
+        s = advance_step(lqg, s, zf, y, u)
+        v = Ac @ v + Bc @ y
+        np.testing.assert_allclose(v, np.concatenate([s.z, s.samples.ravel(), s.inputs.ravel(), filt.u]),
+                                   atol=1e-12)
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_the_filter_state_needs_no_estimate_and_the_error_converges(delay):
+    """The noise-free sampled loop closed through the roll-off from a plant state the filter does
+    not know: the filter's input is the thrust applied (the roll-off's state, known exactly),
+    so the a priori error obeys e_{j+1} = Phi (I - M C) e_j exactly, as without the roll-off,
+    and the estimate and the loop converge."""
+    lqg = rolled_off_lqg(delay)
+    filt = Rolloff(lqg.design.rolloff, lqg.interval)
+    E = lqg.Phi @ (np.eye(2) - lqg.kalman.M @ lqg.C)
+    x, s = np.array([1.0, -0.5]), initial_state(lqg)
+    history, errors, e0 = [x.copy()], [], None
+    for k in range(600):
+        y = lqg.C @ x
+        xhat, zf = estimate_step(lqg, s, y)
+        errors.append(np.linalg.norm(xhat - x))
+        if k == delay:
+            e0 = history[0] - s.z
+        u = filt.filtered(-lqg.design.K @ xhat)
+        filt.applied(u)
+        s = advance_step(lqg, s, zf, y, u)
+        x = lqg.Phi @ x + lqg.Gamma @ u
+        history.append(x.copy())
+        if k == delay + 40:
+            j = k - delay + 1
+            np.testing.assert_allclose(history[j] - s.z, np.linalg.matrix_power(E, j) @ e0, atol=1e-12)
+    assert errors[-1] < 1e-8 * max(errors[: delay + 1])
+    assert np.linalg.norm(x) < 1e-6  # the rolled-off loop is stable and settles
+
+
+@pytest.mark.parametrize("value, part", [(0.0, "= 0.0: must be > 0 and <= 1e+06"), (-0.3, "must be > 0"),
+                                         ("fast", "= 'fast': must be a number"), (2.0e6, "<= 1e+06")])
+def test_bad_rolloff_values_are_refused(value, part):
+    from tetherdyn.scenarios.loader import load_scenario
+
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("vhatb-ship", {"control.estimator.rolloff": value})
+    assert "control.estimator.rolloff" in str(err.value) and part in str(err.value)
+
+
+@pytest.mark.parametrize("changes, part", [({"base.ship.input": "motion"}, "base.ship.input = 'thrust'"),
+                                           ({"control.mpc.enabled": True}, "control.mpc.enabled")])
+def test_rolloff_is_refused_where_it_has_no_thrust_command(changes, part):
+    from tetherdyn.control.design import checked_rolloff
+    from tetherdyn.scenarios.loader import load_scenario
+
+    sc = load_scenario("vhatb-ship", {"control.estimator.enabled": True, "control.estimator.rolloff": 0.3,
+                                      **changes})
+    with pytest.raises(ScenarioError) as err:
+        checked_rolloff(sc)
+    assert "control.estimator.rolloff = 0.3 rad/s" in str(err.value) and part in str(err.value)
+
+
+def test_design_file_keeps_the_rolloff(tmp_path):
+    """A gain file written from a rolled-off design loads with its filter (else it would fly
+    K_eff unfiltered); one without stays without."""
+    from tetherdyn.control.design_io import load_design, save_design
+
+    for corner in (0.3, None):
+        d = design_lqr(ShipAndMass, WEIGHTS, rolloff=corner)
+        back, _ = load_design(save_design(d, tmp_path / f"K{corner}.nc"))
+        np.testing.assert_array_equal(back.K, d.K)
+        if corner is None:
+            assert back.rolloff is None
+        else:
+            assert back.rolloff.corner == corner
+            np.testing.assert_array_equal(back.rolloff.Kf, d.rolloff.Kf)
