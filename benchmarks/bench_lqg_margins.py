@@ -6,9 +6,11 @@ does, and a recovery thrust q) on vhatb-ship with the default sensors: the simul
 margins of the sampled state-feedback loop of that gain and of its LQG loop, and, with
 ``--nonlinear``, the altitude / stress reductions of the LQG loop (noisy, sampled, delayed
 sensors) on the in-plane and out-of-plane 120 s jet-level gusts, also as a percentage of the
-scenario's full-state loop.
+scenario's full-state loop. ``--set KEY=VALUE`` changes every design's scenario as the CLI's
+does (e.g. ``--set control.estimator.rolloff=0.3``, the roll-off designed into the gain).
 
-    .venv/bin/python benchmarks/bench_lqg_margins.py [--elements 10] [--nonlinear] [--json out.json]
+    .venv/bin/python benchmarks/bench_lqg_margins.py [--elements 10] [--set KEY=VALUE ...] [--nonlinear]
+        [--json out.json]
 """
 from __future__ import annotations
 
@@ -25,10 +27,11 @@ def main() -> None:
     from tetherdyn.control.closed_loop import compare_open_closed
     from tetherdyn.control.comparison import feedback_laws, gust_case
     from tetherdyn.control.lqg import disk_margin, sampled_omega, state_feedback_loop
-    from tetherdyn.scenarios.loader import load_scenario
+    from tetherdyn.scenarios.loader import load_scenario, parse_override
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--elements", type=int, default=10)
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--nonlinear", action="store_true", help="also run the 120 s gusts (slow)")
     ap.add_argument("--json", help="write the results to this file")
     args = ap.parse_args()
@@ -44,7 +47,7 @@ def main() -> None:
     rows = []
     for changes, q in DESIGNS:
         over = {"tether.elements": args.elements, "control.estimator.recovery_thrust": q,
-                "control.estimator.weights": changes}
+                "control.estimator.weights": changes, **dict(parse_override(s) for s in args.overrides)}
         sc = load_scenario("vhatb-ship", over)
         laws = feedback_laws(sc, ("full-state", "output"), sc.control.interval)
         design, lqg, _ = laws["output"]

@@ -172,3 +172,59 @@ def test_design_file_keeps_the_rolloff(tmp_path):
         else:
             assert back.rolloff.corner == corner
             np.testing.assert_array_equal(back.rolloff.Kf, d.rolloff.Kf)
+
+
+def test_the_nonlinear_controller_flies_the_filter():
+    """vhatb-ship, N = 4, corner 0.3 rad/s, the true state: each thrust deviation is
+    A_d u_(k-1) + (I - A_d) u_s of the static law u_s = -K dx - K_i xi, and when the ship's
+    limits cut the command the filter's state is the thrust actually applied."""
+    from tetherdyn.control.closed_loop import ShipLimits, controller_from_design, set_point
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.model.build import build_model
+    from tetherdyn.scenarios.loader import load_scenario
+    from tetherdyn.solvers.steady import solve_steady
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 4, "control.estimator.enabled": True,
+                                      "control.estimator.rolloff": 0.3})
+    _, design = design_for_scenario(sc)
+    model = build_model(sc)
+    steady = solve_steady(model)
+    x0, u0 = set_point(design, model, steady)
+    ctl = controller_from_design(design, model, ShipLimits.from_scenario(sc), 1.0, x0=x0, u0=u0)
+    Ad = design.rolloff.sampled(1.0)
+    i = model.state_names().index("node0.vx")
+    prev = np.zeros(2)
+    for k, kick in enumerate((0.01, 0.02, -0.01, 50.0)):  # m/s; the last one saturates
+        y = steady.state.copy()
+        y[i] += kick
+        static = -ctl.K @ (y - ctl.x0) + ctl.integrators.feedback()
+        applied = ctl.thrust(float(k), y)[ctl.axes] - ctl.u0[ctl.axes]
+        command = ctl.log["command"][-1][ctl.axes] - ctl.u0[ctl.axes]
+        np.testing.assert_allclose(command, Ad @ prev + static - Ad @ static, rtol=1e-12, atol=1e-6)
+        np.testing.assert_array_equal(ctl.rolloff.u, applied)
+        prev = applied
+    assert ctl.log["limited"][-1].any() and np.abs(command - applied).max() > 1e5  # N: cut by the limits
+
+
+@pytest.mark.slow
+def test_an_infinitely_fast_filter_gives_back_the_shipped_lqg_loop():
+    """vhatb-ship, N = 10, the shipped estimator: with a corner of 1e4 rad/s the gain (with its
+    integrators) and the LQG loop's disk margin at the plant input are the plain design's."""
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.control.lqg import design_lqg, lqg_loop
+    from tetherdyn.model.build import build_model
+    from tetherdyn.scenarios.loader import load_scenario
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 10, "control.estimator.enabled": True})
+    lm, plain = design_for_scenario(sc)
+    fast_sc = sc.model_copy(deep=True)
+    fast_sc.control.estimator.rolloff = 1.0e4
+    _, fast = design_for_scenario(fast_sc, linear_model=lm)
+    np.testing.assert_allclose(fast.K, plain.K, rtol=1e-4, atol=1e-4 * np.abs(plain.K).max())
+    np.testing.assert_allclose(fast.integral.Ki, plain.integral.Ki, rtol=1e-4,
+                               atol=1e-4 * np.abs(plain.integral.Ki).max())
+    model = build_model(sc)
+    om = sampled_omega(sc.control.interval, 600)
+    margins = [disk_margin(lqg_loop(design_lqg(lm, d, model, sc.control.estimator, sc.control.interval)), om)
+               for d in (plain, fast)]
+    assert margins[1] == pytest.approx(margins[0], rel=1e-4)
