@@ -26,7 +26,8 @@ GUSTS = [("in-plane", 120.0), ("out-of-plane", 120.0)]
 def main() -> None:
     from tetherdyn.control.closed_loop import compare_open_closed
     from tetherdyn.control.comparison import feedback_laws, gust_case
-    from tetherdyn.control.lqg import disk_margin, sampled_omega, state_feedback_loop
+    from tetherdyn.control.lqg import sampled_omega, state_feedback_loop
+    from tetherdyn.control.margins import disk_margin
     from tetherdyn.scenarios.loader import load_scenario, parse_override
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
