@@ -228,3 +228,68 @@ def test_an_infinitely_fast_filter_gives_back_the_shipped_lqg_loop():
     margins = [disk_margin(lqg_loop(design_lqg(lm, d, model, sc.control.estimator, sc.control.interval)), om)
                for d in (plain, fast)]
     assert margins[1] == pytest.approx(margins[0], rel=1e-4)
+
+
+def test_continuous_margins_are_taken_at_the_physical_thrust():
+    """design_margins with the roll-off: the loop F (sI + F)^-1 K (sI - A)^-1 B (SISO), its
+    disk margin min over omega of 2 |1 + L| / |1 - L|; a filter of 1e5 rad/s gives the plain
+    design's margins."""
+    from tetherdyn.control.margins import DEFAULT_OMEGA, design_margins
+
+    plain = design_margins(ShipAndMass, design_lqr(ShipAndMass, WEIGHTS))
+    fast = design_margins(ShipAndMass, design_lqr(ShipAndMass, WEIGHTS, rolloff=1.0e5))
+    for key in ("disk_margin", "phase_margin_deg", "gain_margin_upper"):
+        assert fast["thrust_x"][key] == pytest.approx(plain["thrust_x"][key], rel=1e-4)
+    d = design_lqr(ShipAndMass, WEIGHTS, rolloff=0.3)
+    F = d.rolloff.closed_corner[0, 0]
+    s = 1j * DEFAULT_OMEGA
+    L = np.array([F / (sk + F) * (d.K @ np.linalg.solve(sk * np.eye(4) - ShipAndMass.A, ShipAndMass.B))[0, 0]
+                  for sk in s])
+    expected = float(np.min(2.0 * np.abs(1.0 + L) / np.abs(1.0 - L)))
+    assert design_margins(ShipAndMass, d)["thrust_x"]["disk_margin"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_linear_reports_fly_the_filter():
+    """vhatb-ship, N = 4: the linear gust table and the robustness evaluation of a rolled-off
+    design run the filter (1e4 rad/s: the plain design's numbers; 0.3 rad/s: the sampled loop
+    on [x; u_(k-1)], whose radius the robustness reports)."""
+    from tetherdyn.control.design import design_for_scenario
+    from tetherdyn.control.performance import SampledPlant, linear_gust_response
+    from tetherdyn.control.robustness import evaluate_plant
+    from tetherdyn.control.rolloff import sampled_closed_loop
+    from tetherdyn.scenarios.loader import load_scenario
+
+    sc = load_scenario("vhatb-ship", {"tether.elements": 4, "control.estimator.enabled": True,
+                                      "control.integral.enabled": False})
+    lm, plain = design_for_scenario(sc)
+    designs = {}
+    for corner in (1.0e4, 0.3):
+        sc.control.estimator.rolloff = corner
+        designs[corner] = design_for_scenario(sc, linear_model=lm)[1]
+    base = evaluate_plant(lm, plain, 1.0)
+    fast, slow = (evaluate_plant(lm, designs[c], 1.0) for c in (1.0e4, 0.3))
+    for key in ("sampled_radius", "disk_margin"):
+        assert fast[key] == pytest.approx(base[key], rel=1e-4)
+    d = designs[0.3]
+    p = SampledPlant.from_linear_model(lm, 1.0)
+    Ad = d.rolloff.sampled(1.0)
+    for case in base["gusts"]:
+        for key in ("stress_increase_Pa", "lean_m"):  # the out-of-plane stress is zero to first order
+            assert fast["gusts"][case]["closed"][key] == pytest.approx(
+                base["gusts"][case]["closed"][key], rel=1e-3, abs=1e-6)
+        u = np.zeros(2)
+
+        def law(dx):  # written out: u_k = A_d u_(k-1) + (I - A_d)(-K dx)
+            nonlocal u
+            u = Ad @ u - (np.eye(2) - Ad) @ d.K @ dx
+            return u
+
+        by_hand = linear_gust_response(lm, law, case, p)
+        unfiltered = linear_gust_response(lm, d.K, case, p)
+        got = slow["gusts"][case]["closed"]
+        seen = {"in-plane": ("altitude_deviation_m", "stress_increase_Pa"), "out-of-plane": ("lean_m",)}[case]
+        for key in (*seen, "thrust_change_N"):
+            assert got[key] == pytest.approx(by_hand[key], rel=1e-9)
+            assert abs(got[key] / unfiltered[key] - 1.0) > 1e-5
+    radius = np.max(np.abs(np.linalg.eigvals(sampled_closed_loop(p.Phi, p.Gamma_u, d.K, d.rolloff, 1.0))))
+    assert slow["sampled_radius"] == radius < 1.0

@@ -53,7 +53,7 @@ from tetherdyn.control.lqr import (
     resolve_weights,
     steady_thrust,
 )
-from tetherdyn.control.rolloff import designed_gain
+from tetherdyn.control.rolloff import Rolloff, designed_gain
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.schema.control import ControlWeights, IntegralAction
 
@@ -236,13 +236,18 @@ def translated_state(x0: np.ndarray, state_names: list[str], station) -> np.ndar
     return out
 
 
-def sampled_law(command, gains: IntegralGains | None, interval: float):
+def sampled_law(command, gains: IntegralGains | None, interval: float, rolloff=None):
     """The law dx -> u [N] of a sampled linear loop: u = command(dx, integrators), the
-    integrators (None without ``gains``) advanced after each step, no limits."""
+    integrators (None without ``gains``) advanced after each step, through the thrusters'
+    filter of ``rolloff`` (RolloffGains of :mod:`tetherdyn.control.rolloff`, or None); no limits."""
     ints = Integrators(gains, gains.Ci, interval) if gains is not None else None
+    filt = Rolloff(rolloff, interval) if rolloff is not None else None
 
     def law(dx: np.ndarray) -> np.ndarray:
         u = command(dx, ints)
+        if filt is not None:
+            u = filt.filtered(u)
+            filt.applied(u)
         if ints is not None:
             ints.update(dx, u, u)
         return u

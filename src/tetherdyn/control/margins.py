@@ -198,12 +198,19 @@ def multiloop_disk_margin(A: np.ndarray, B: np.ndarray, K: np.ndarray,
 
 
 def design_margins(lm, design, omega: np.ndarray = DEFAULT_OMEGA) -> dict:
-    """Report of the design's loop-at-input margins per thrust channel and the MIMO disk margin."""
+    """Report of the design's loop-at-input margins per thrust channel and the MIMO disk margin;
+    with a roll-off the loop is broken at the physical thrust, the thrusters' filter inside it
+    (:func:`tetherdyn.control.rolloff.broken_at_thrust`)."""
+    from tetherdyn.control.rolloff import broken_at_thrust  # noqa: PLC0415
+
     A = np.asarray(lm.A, float)
     B = np.asarray(lm.B, float)[:, : lm.n_control]
-    per = loop_at_input_margins(A, B, design.K, omega)
+    K = design.K
+    if design.rolloff is not None:
+        A, B, K = broken_at_thrust(A, B, K, design.rolloff)
+    per = loop_at_input_margins(A, B, K, omega)
     out = {name: m.report() for name, m in zip(design.control_names, per)}
-    alpha = multiloop_disk_margin(A, B, design.K, omega) if B.shape[1] > 1 else per[0].disk_margin
+    alpha = multiloop_disk_margin(A, B, K, omega) if B.shape[1] > 1 else per[0].disk_margin
     lo, hi = disk_gain_range(alpha)
     out["simultaneous"] = {"disk_margin": alpha, "disk_gain_lower": lo, "disk_gain_upper": hi,
                            "disk_phase_margin_deg": math.degrees(disk_phase_margin(alpha))}

@@ -134,9 +134,10 @@ def linear_gust_response(lm, K, case: str, plant: SampledPlant,
 
 
 def linear_gust_table(lm, K: np.ndarray, interval: float, duration: float = 1200.0,
-                      plant: SampledPlant | None = None, integral=None) -> dict:
+                      plant: SampledPlant | None = None, integral=None, rolloff=None) -> dict:
     """For each gust case: open- and closed-loop linear peaks and the reductions [%];
-    ``integral`` (IntegralGains) adds the design's integrators to the closed loop."""
+    ``integral`` (IntegralGains) adds the design's integrators to the closed loop, ``rolloff``
+    (RolloffGains) the thrusters' filter of a roll-off designed into the gain."""
     from tetherdyn.control.integral import sampled_law  # noqa: PLC0415 (integral builds on lqr, not on this module)
 
     plant = plant or SampledPlant.from_linear_model(lm, interval)
@@ -144,8 +145,9 @@ def linear_gust_table(lm, K: np.ndarray, interval: float, duration: float = 1200
     out = {}
     for case in CASES:
         open_ = linear_gust_response(lm, zero, case, plant, duration)
-        closed = linear_gust_response(lm, K if integral is None else sampled_law(
-            lambda dx, ints: -K @ dx + ints.feedback(), integral, interval), case, plant, duration)
+        closed = linear_gust_response(lm, K if integral is None and rolloff is None else sampled_law(
+            lambda dx, ints: -K @ dx + (ints.feedback() if ints is not None else 0.0), integral, interval,
+            rolloff), case, plant, duration)
         crit = ("altitude_deviation_m", "stress_increase_Pa", "lean_m")
         out[case] = {"open": open_, "closed": closed,
                      **reductions({k: open_[k] for k in crit}, {k: closed[k] for k in crit})}

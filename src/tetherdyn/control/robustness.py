@@ -62,20 +62,30 @@ def off_nominal(scenario, parameter: str, mode: str, value: float):
 
 
 def evaluate_plant(lm, design, interval: float) -> dict:
-    """Stability, sampled stability, disk margin and linear gust performance of ``design`` on ``lm``."""
+    """Stability, sampled stability, disk margin and linear gust performance of ``design`` on
+    ``lm`` (with a roll-off, of the loop with the thrusters' filter: :mod:`tetherdyn.control.rolloff`)."""
     from tetherdyn.control.lqr import closed_loop_matrix  # noqa: PLC0415
     from tetherdyn.control.margins import multiloop_disk_margin  # noqa: PLC0415
     from tetherdyn.control.performance import SampledPlant, linear_gust_table  # noqa: PLC0415
+    from tetherdyn.control.rolloff import broken_at_thrust, sampled_closed_loop  # noqa: PLC0415
 
     if list(lm.state_names) != list(design.state_names):
         raise ScenarioError("the off-nominal plant's states differ from the design's "
                             "(same tether.elements and ends needed)")
     plant = SampledPlant.from_linear_model(lm, interval)
-    B = np.asarray(lm.B, float)[:, : lm.n_control]
-    return {"max_real_pole": float(np.max(np.linalg.eigvals(closed_loop_matrix(lm, design.K)).real)),
-            "sampled_radius": plant.closed_loop_radius(design.K),
-            "disk_margin": multiloop_disk_margin(np.asarray(lm.A, float), B, design.K),
-            "gusts": linear_gust_table(lm, design.K, interval, plant=plant)}
+    A, B = np.asarray(lm.A, float), np.asarray(lm.B, float)[:, : lm.n_control]
+    if design.rolloff is None:
+        loop = (A, B, design.K)
+        poles = np.linalg.eigvals(closed_loop_matrix(lm, design.K))
+        radius = plant.closed_loop_radius(design.K)
+    else:  # the thrusters' filter in the loop, broken at the physical thrust
+        loop = broken_at_thrust(A, B, design.K, design.rolloff)
+        poles = np.linalg.eigvals(loop[0] - loop[1] @ loop[2])
+        radius = float(np.max(np.abs(np.linalg.eigvals(
+            sampled_closed_loop(plant.Phi, plant.Gamma_u, design.K, design.rolloff, interval)))))
+    return {"max_real_pole": float(np.max(poles.real)), "sampled_radius": radius,
+            "disk_margin": multiloop_disk_margin(*loop),
+            "gusts": linear_gust_table(lm, design.K, interval, plant=plant, rolloff=design.rolloff)}
 
 
 def plant_model(scenario, start=None):

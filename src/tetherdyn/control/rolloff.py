@@ -75,6 +75,25 @@ def split_gain(K: np.ndarray, corner: float, U: np.ndarray) -> tuple[np.ndarray,
     return np.linalg.solve(np.eye(nc) + Kf, K[:, :-nc]), RolloffGains(corner=float(corner), Kf=Kf)
 
 
+def broken_at_thrust(A: np.ndarray, B: np.ndarray, K: np.ndarray, gains: RolloffGains
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A_L, B_L, K_L) of the continuous loop broken at the physical thrust u as a state
+    feedback u = -K_L X on X = [x; f]: x' = A x + B u, f' = -F (f + K x), u = f, so
+    K_L = [0, -I] (for :func:`tetherdyn.control.margins.loop_at_input_margins`)."""
+    n, nc = B.shape
+    F = gains.closed_corner
+    A_L = np.block([[A, np.zeros((n, nc))], [-F @ K, -F]])
+    return A_L, np.vstack([B, np.zeros((nc, nc))]), np.hstack([np.zeros((nc, n)), -np.eye(nc)])
+
+
+def sampled_closed_loop(Phi: np.ndarray, Gamma: np.ndarray, K: np.ndarray, gains: RolloffGains, dt: float
+                        ) -> np.ndarray:
+    """The sampled loop's matrix on [x_k; u_(k-1)] under u_k = A_d u_(k-1) - (I - A_d) K x_k."""
+    Ad = gains.sampled(dt)
+    G = (np.eye(Ad.shape[0]) - Ad) @ K
+    return np.block([[Phi - Gamma @ G, Gamma @ Ad], [-G, Ad]])
+
+
 class Rolloff:
     """The filter of a running controller: :meth:`filtered` turns the static law's thrust
     deviation u_s [N] into u_k = A_d u_{k-1} + (I - A_d) u_s; :meth:`applied` records the

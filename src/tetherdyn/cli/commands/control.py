@@ -156,7 +156,8 @@ def cmd_control(args: argparse.Namespace) -> int:
             "sampled_spectral_radius": plant.closed_loop_radius(design.K),
             "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
             "margins": margins,
-            "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral),
+            "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral,
+                                              rolloff=design.rolloff),
         }
         if design.integral is not None:
             report["integral"] = {"outputs": design.integral.outputs, "allowance_m_s": design.integral.allowance,
