@@ -67,7 +67,7 @@ def evaluate_plant(lm, design, interval: float) -> dict:
     from tetherdyn.control.lqr import closed_loop_matrix  # noqa: PLC0415
     from tetherdyn.control.margins import multiloop_disk_margin  # noqa: PLC0415
     from tetherdyn.control.performance import SampledPlant, linear_gust_table  # noqa: PLC0415
-    from tetherdyn.control.rolloff import broken_at_thrust, sampled_closed_loop  # noqa: PLC0415
+    from tetherdyn.control.rolloff import broken_at_thrust, sampled_radius  # noqa: PLC0415
 
     if list(lm.state_names) != list(design.state_names):
         raise ScenarioError("the off-nominal plant's states differ from the design's "
@@ -77,13 +77,11 @@ def evaluate_plant(lm, design, interval: float) -> dict:
     if design.rolloff is None:
         loop = (A, B, design.K)
         poles = np.linalg.eigvals(closed_loop_matrix(lm, design.K))
-        radius = plant.closed_loop_radius(design.K)
     else:  # the thrusters' filter in the loop, broken at the physical thrust
         loop = broken_at_thrust(A, B, design.K, design.rolloff)
         poles = np.linalg.eigvals(loop[0] - loop[1] @ loop[2])
-        radius = float(np.max(np.abs(np.linalg.eigvals(
-            sampled_closed_loop(plant.Phi, plant.Gamma_u, design.K, design.rolloff, interval)))))
-    return {"max_real_pole": float(np.max(poles.real)), "sampled_radius": radius,
+    return {"max_real_pole": float(np.max(poles.real)),
+            "sampled_radius": sampled_radius(plant, design.K, design.rolloff, interval),
             "disk_margin": multiloop_disk_margin(*loop),
             "gusts": linear_gust_table(lm, design.K, interval, plant=plant, rolloff=design.rolloff)}
 

@@ -94,6 +94,15 @@ def sampled_closed_loop(Phi: np.ndarray, Gamma: np.ndarray, K: np.ndarray, gains
     return np.block([[Phi - Gamma @ G, Gamma @ Ad], [-G, Ad]])
 
 
+def sampled_radius(plant, K: np.ndarray, gains: RolloffGains | None, dt: float) -> float:
+    """Spectral radius of the sampled loop u = -K x on ``plant`` (a SampledPlant), through the
+    thrusters' filter of ``gains`` when given (below 1: stable)."""
+    if gains is None:
+        return plant.closed_loop_radius(K)
+    loop = sampled_closed_loop(plant.Phi, plant.Gamma_u, K, gains, dt)
+    return float(np.max(np.abs(np.linalg.eigvals(loop))))
+
+
 class Rolloff:
     """The filter of a running controller: :meth:`filtered` turns the static law's thrust
     deviation u_s [N] into u_k = A_d u_{k-1} + (I - A_d) u_s; :meth:`applied` records the

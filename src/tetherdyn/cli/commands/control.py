@@ -124,6 +124,7 @@ def cmd_control(args: argparse.Namespace) -> int:
         from tetherdyn.control.design_io import save_design
         from tetherdyn.control.margins import design_margins
         from tetherdyn.control.performance import SampledPlant, linear_gust_table
+        from tetherdyn.control.rolloff import sampled_radius
         from tetherdyn.jit_cache import MODEL_KERNELS
         from tetherdyn.model.build import build_model
         from tetherdyn.scenarios.loader import scenario_to_toml
@@ -153,7 +154,7 @@ def cmd_control(args: argparse.Namespace) -> int:
             "gain_norm": design.gain_norm, "max_real_pole": design.max_real_pole,
             "open_loop_max_real_pole": float(design.open_loop_poles.real.max()),
             "control_interval_s": control.interval,
-            "sampled_spectral_radius": plant.closed_loop_radius(design.K),
+            "sampled_spectral_radius": sampled_radius(plant, design.K, design.rolloff, control.interval),
             "slowest_poles": [[p.real, p.imag] for p in sorted(design.poles, key=lambda p: -p.real)[:6]],
             "margins": margins,
             "linear_gusts": linear_gust_table(lm, design.K, control.interval, plant=plant, integral=design.integral,
