@@ -49,11 +49,12 @@ from tetherdyn.control.lqr import (
     LqrProblem,
     asdict_weights,
     cost_matrices,
+    designed_gain,
     lqr_problem,
     resolve_weights,
     steady_thrust,
 )
-from tetherdyn.control.rolloff import Rolloff, designed_gain
+from tetherdyn.control.rolloff import Rolloff
 from tetherdyn.errors import ScenarioError
 from tetherdyn.scenarios.schema.control import ControlWeights, IntegralAction
 

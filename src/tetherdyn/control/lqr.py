@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
+from tetherdyn.control.rolloff import augmented_problem, split_gain
 from tetherdyn.errors import DesignError, ScenarioError
 from tetherdyn.scenarios.schema.control import ControlWeights
 
@@ -270,6 +271,23 @@ def checked_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.
     return K, S, poles, solver, residual
 
 
+def designed_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.ndarray,
+                  corner: float | None):
+    """(K, S, poles, open-loop poles, solver, residual, RolloffGains or None) of problem ``p``:
+    the plain :func:`checked_gain` without ``corner`` [rad/s], else the
+    gain of the augmented problem with K = K_eff and S, the poles of the augmented loop."""
+    if corner is None:
+        K, S, poles, solver, residual = checked_gain(p, effort, input_names, seen)
+        return K, S, poles, np.linalg.eigvals(p.A), solver, residual, None
+    n = p.A.shape[0]
+    aug, U = augmented_problem(p, corner, effort)
+    K, S, poles, solver, residual = checked_gain(aug, effort, input_names,
+                                                 np.hstack([seen, np.zeros((seen.shape[0], U.size))]))
+    K_eff, gains = split_gain(K, corner, U)
+    return K_eff, S[:n, :n], poles, np.linalg.eigvals(aug.A), solver, residual, gains
+
+
+
 def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
                max_thrust: float | None = None, rolloff: float | None = None) -> LqrDesign:
     """LQR gain on the control inputs of ``lm`` for the Bryson cost of ``weights``.
@@ -281,8 +299,6 @@ def design_lqr(lm, weights: ControlWeights | dict | None = None, *,
     ``rolloff`` [rad/s] the gain is designed with the thrusters' filter of that corner
     (:mod:`tetherdyn.control.rolloff`).
     """
-    from tetherdyn.control.rolloff import designed_gain  # noqa: PLC0415 (it builds on this module)
-
     w = resolve_weights(weights)
     p = lqr_problem(lm, w, max_thrust)
     cz, _ = cost_matrices(lm, p.cost_outputs)

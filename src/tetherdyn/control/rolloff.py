@@ -28,12 +28,10 @@ For the PBH and Riccati solvers the filter state is taken in units of the thrust
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg as sla
-
-from tetherdyn.control.lqr import LqrProblem, checked_gain
 
 
 @dataclass
@@ -54,18 +52,16 @@ class RolloffGains:
         return sla.expm(-self.closed_corner * dt)
 
 
-def augmented_problem(p: LqrProblem, corner: float, effort: float) -> tuple[LqrProblem, np.ndarray]:
-    """The problem on [x; f_s] (module docstring; f_s = f / U) and U [N] per channel."""
+def augmented_problem(p, corner: float, effort: float):
+    """(the problem on [x; f_s], U [N] per channel) of a
+    :class:`tetherdyn.control.lqr.LqrProblem` ``p`` (module docstring; f_s = f / U)."""
     n, nc = p.B.shape
     U = np.sqrt(effort / p.thrust_weights)
     A = np.block([[p.A, p.B * U], [np.zeros((nc, n)), -corner * np.eye(nc)]])
     B = np.vstack([np.zeros((n, nc)), corner * np.diag(1.0 / U)])
     thrust_cost = p.R - np.diag(p.thrust_weights)  # D_z^T W_z D_z, now on the physical thrust
     Q = np.block([[p.Q, p.N * U], [(p.N * U).T, U[:, None] * thrust_cost * U]])
-    aug = LqrProblem(A=A, B=B, Q=0.5 * (Q + Q.T), R=np.diag(p.thrust_weights), N=np.zeros((n + nc, nc)),
-                     cost_outputs=p.cost_outputs, cost_weights=p.cost_weights,
-                     thrust_weights=p.thrust_weights)
-    return aug, U
+    return replace(p, A=A, B=B, Q=0.5 * (Q + Q.T), R=np.diag(p.thrust_weights), N=np.zeros((n + nc, nc))), U
 
 
 def split_gain(K: np.ndarray, corner: float, U: np.ndarray) -> tuple[np.ndarray, RolloffGains]:
@@ -117,19 +113,3 @@ class Rolloff:
 
     def applied(self, du: np.ndarray) -> None:
         self.u = np.asarray(du, float).copy()
-
-
-def designed_gain(p: LqrProblem, effort: float, input_names: list[str], seen: np.ndarray,
-                  corner: float | None):
-    """(K, S, poles, open-loop poles, solver, residual, RolloffGains or None) of problem ``p``:
-    the plain :func:`tetherdyn.control.lqr.checked_gain` without ``corner`` [rad/s], else the
-    gain of the augmented problem with K = K_eff and S, the poles of the augmented loop."""
-    if corner is None:
-        K, S, poles, solver, residual = checked_gain(p, effort, input_names, seen)
-        return K, S, poles, np.linalg.eigvals(p.A), solver, residual, None
-    n = p.A.shape[0]
-    aug, U = augmented_problem(p, corner, effort)
-    K, S, poles, solver, residual = checked_gain(aug, effort, input_names,
-                                                 np.hstack([seen, np.zeros((seen.shape[0], U.size))]))
-    K_eff, gains = split_gain(K, corner, U)
-    return K_eff, S[:n, :n], poles, np.linalg.eigvals(aug.A), solver, residual, gains
