@@ -445,9 +445,9 @@ def test_worst_gust_at_the_edge_of_its_search_says_so():
                             "folder": "w", "worst": {"stress/open": entry(2567.0, [11.1, 2567.0], "upper"),
                                                      "stress/closed": entry(21.3, [11.1, 767.0])}}}
     text = " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
-    assert "Searched beyond the range: stress/open over 11.1-2.57e+03 s." in text
+    assert "Searched beyond the range: stress/open over 11.1-2567 s." in text
     assert "may lie beyond it (the response still grows with the duration there): " \
-           "stress/open (2.57e+03 s, the upper end)." in text
+           "stress/open (2567 s, the upper end)." in text
     assert "stress/closed" not in text
     study["worst_gust"]["worst"] = {"stress/closed": entry(21.3, [11.1, 767.0])}
     text = " ".join(b[1] for b in worst_gust_blocks(study) if b[0] == "p")
@@ -487,3 +487,12 @@ def test_comparison_names_the_swept_drag_and_an_unlimited_thrust():
     assert "balloon drag coefficient swept over 0.15-0.7" in blocks[1][1]
     table = next(b for b in blocks if b[0] == "table" and b[1][0] == "input model")
     assert [r[4] for r in table[2]] == ["4.02 / none (motion commanded)", "4.02 / 3"]
+
+
+def test_table_numbers_keep_their_whole_digits():
+    """Durations and forces of four to six digits read as whole numbers, not 2.57e+03."""
+    from tetherdyn.study.report import fmt
+
+    assert [fmt(v) for v in (2571.87, -1234.4, 999.4, 11.107, 0.01234, 2.2e9, 1e6)] == \
+        ["2572", "-1234", "999", "11.1", "0.0123", "2.2e+09", "1e+06"]
+    assert fmt(float("nan")) == "-" and fmt(None) == "-" and fmt("x") == "x"

@@ -37,13 +37,17 @@ ZOOM_JS = ("<div id='zoom' onclick=\"this.style.display='none'\"><img alt='full 
 
 
 def fmt(value, digits: int = 3) -> str:
-    """A number for a table: ``digits`` significant figures, '-' for None/NaN, text as is."""
+    """A number for a table: ``digits`` significant figures, '-' for None/NaN, text as is;
+    a number of more integer digits than that, below a million, rounded to a whole number
+    (2572, not 2.57e+03)."""
     if value is None:
         return "-"
     if isinstance(value, str):
         return value
     if isinstance(value, float) and not math.isfinite(value):
         return "-" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if 10 ** digits <= abs(value) < 1e6:
+        return f"{value:.0f}"
     return f"{value:.{digits}g}"
 
 

@@ -24,7 +24,7 @@ def worst_gust_blocks(study: dict) -> list:
     if w.get("status") != "ok":
         return b + [("p", f"Not available: {w.get('status', 'not run')}.")]
     lo, hi = w["durations_s"]
-    b.append(("p", f"1-cos gusts of {lo:.3g}-{hi:.3g} s (half the shortest to twice the longest relevant "
+    b.append(("p", f"1-cos gusts of {fmt(lo)}-{fmt(hi)} s (half the shortest to twice the longest relevant "
                    f"mode period) over the case bands, both axes and loops: a coarse sweep, extended past "
                    f"an end of the range where a maximum lay there, refined by a bounded optimiser, "
                    f"{w['evaluations']} runs (`{w['folder']}`). The governing strength check above takes "
@@ -38,8 +38,8 @@ def worst_gust_blocks(study: dict) -> list:
              if e["searched_durations_s"] != [lo, hi]}
     if spans:
         b.append(("p", "Searched beyond the range: " + ", ".join(
-            f"{k} over {a:.3g}-{z:.3g} s" for k, (a, z) in spans.items()) + "."))
-    edge = [f"{k} ({e['gust_duration_s']:.3g} s, the {e['at_bound']} end)" for k, e in w["worst"].items()
+            f"{k} over {fmt(a)}-{fmt(z)} s" for k, (a, z) in spans.items()) + "."))
+    edge = [f"{k} ({fmt(e['gust_duration_s'])} s, the {e['at_bound']} end)" for k, e in w["worst"].items()
             if e["at_bound"]]
     if edge:
         b.append(("p", "Still at an end of the extended search, so the worst may lie beyond it (the "
