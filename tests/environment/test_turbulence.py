@@ -256,6 +256,33 @@ def test_wind_field_adds_turbulence_and_drops_it_for_steady_states():
     assert turb.without_gusts().turbulence is None
 
 
+@pytest.mark.parametrize("turbulent", [False, True])
+def test_winds_along_the_tether_are_the_point_winds(turbulent):
+    """The element loops' wind (winds_along, at nodes and midpoints) is air_wind_xyz at each
+    point, bit for bit: a tabulated profile with a turn, a gust and (or not) turbulence."""
+    from tetherdyn.environment.wind import air_wind_xyz, winds_along  # noqa: PLC0415
+    from tetherdyn.physics.records import Air  # noqa: PLC0415
+
+    table = np.array([[0.0, 2.0, 0.0], [400.0, 9.0, 0.3], [1000.0, 12.0, 0.5]])
+    gust = np.array([[0.0, 1.0, 3.0, 5.0, 40.0, 100.0, 600.0, 50.0]])
+    field = WindField(np.array([0.0, 1.0, 0, 0, 0, 0]), table, gust)  # tabulated
+    z = np.linspace(0.0, 1000.0, 12)
+    if turbulent:
+        field = field.with_turbulence(_spec(seed=4), z, 100.0)
+    air = Air(np.array([1.0, 1.2, 0.0]), field.spec, field.table, field.gusts,
+              field.turbulence_grid, field.turbulence_coefficients)
+    r = np.column_stack([np.linspace(0, 50, 12), np.zeros(12), z])
+    t = 21.3
+    nodes, mids = np.zeros((12, 3)), np.zeros((11, 3))
+    winds_along(r, t, air, False, nodes)
+    winds_along(r, t, air, True, mids)
+    assert np.array_equal(nodes, [air_wind_xyz(zi, t, air) for zi in z])
+    assert np.array_equal(mids, [air_wind_xyz(0.5 * (z[j] + z[j + 1]), t, air) for j in range(11)])
+    assert np.ptp(nodes[:, 1]) > 0.5  # the turn is there
+    assert (np.ptp(nodes - [air_wind_xyz(zi, t, air._replace(turbulence=np.zeros((0, 0, 3))))
+                            for zi in z]) > 0.01) == turbulent
+
+
 def test_analytic_jacobian_with_turbulence_equals_central_differences():
     """The integrator's banded Jacobian of a moving balloon-tether state in generated
     turbulence (tether shear and balloon fluid inertia included) against central differences

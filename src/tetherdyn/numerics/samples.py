@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from tetherdyn.environment.wind import air_wind_xyz
+from tetherdyn.environment.wind import winds_along
 from tetherdyn.model.extensible import evaluate
 
 
@@ -65,11 +65,8 @@ def record_sample(ts, ys, args, ftmp, rec, k):
     thrust = args.thrust
     base_nodes = rec.base_nodes
     rec.time[k] = ts
+    winds_along(r, ts, args.air, False, rec.wind[k])
     for i in range(r.shape[0]):
-        wx, wy, wz = air_wind_xyz(r[i, 2], ts, args.air)
-        rec.wind[k, i, 0] = wx
-        rec.wind[k, i, 1] = wy
-        rec.wind[k, i, 2] = wz
         for a in range(3):
             rec.position[k, i, a] = r[i, a]
             rec.velocity[k, i, a] = v[i, a]

@@ -21,7 +21,7 @@ import math
 from numba import njit
 
 from tetherdyn.environment.atmosphere import air_density, air_density_and_gradient
-from tetherdyn.environment.wind import air_shear_xyz, air_wind_xyz
+from tetherdyn.environment.wind import air_shear_xyz, winds_along
 
 
 @njit(cache=True, inline="always")
@@ -246,13 +246,11 @@ def distributed_loads(t, r, v, unit, tether, air, wind_out, added_mass, force):
     l0 = tether.l0
     area = math.pi * d * d / 4.0
     n_el = l0.shape[0]
+    winds_along(r, t, air, True, wind_out)
     for j in range(n_el):
         zm = 0.5 * (r[j, 2] + r[j + 1, 2])
         rho = air_density(zm, air.atm)
-        wx, wy, wz = air_wind_xyz(zm, t, air)
-        wind_out[j, 0] = wx
-        wind_out[j, 1] = wy
-        wind_out[j, 2] = wz
+        wx, wy, wz = wind_out[j, 0], wind_out[j, 1], wind_out[j, 2]
         lj = l0[j]
         fz = -mu * lj * g
         if tether.buoyancy:
