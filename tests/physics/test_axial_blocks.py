@@ -31,8 +31,9 @@ def test_axial_blocks_equal_central_differences(stretch):
     r[1] = r[0] + stretch * L0[0] * e / np.linalg.norm(e)
     v = rng.normal(size=(2, 3))
     _, length, unit, tension = _force_on_first(r, v)
-    dq, dv = np.zeros((3, 3)), np.zeros((3, 3))
-    assert axial_blocks(0, v, length, unit, TETHER, tension, dq, dv)
+    dq, dv = np.zeros((1, 3, 3)), np.zeros((1, 3, 3))
+    axial_blocks(v, length, unit, TETHER, tension, dq, dv)
+    dq, dv = dq[0], dv[0]
 
     def by_r1(x):
         rr = r.copy()
@@ -54,6 +55,6 @@ def test_slack_element_has_no_blocks():
     r = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 9.0]])
     v = np.zeros((2, 3))
     _, length, unit, tension = _force_on_first(r, v)
-    dq, dv = np.full((3, 3), 7.0), np.full((3, 3), 7.0)
-    assert not axial_blocks(0, v, length, unit, TETHER, tension, dq, dv)
-    assert np.all(dq == 7.0)
+    dq, dv = np.full((1, 3, 3), 7.0), np.full((1, 3, 3), 7.0)
+    axial_blocks(v, length, unit, TETHER, tension, dq, dv)
+    assert np.all(dq == 0.0) and np.all(dv == 0.0)

@@ -33,8 +33,9 @@ def test_hessian_equals_central_differences(angle_deg):
     y = np.cross(z, x)
     r[2] = r[1] + d_b[0] * x + d_b[1] * y + d_b[2] * z
     _, length, unit = _forces(r)
-    hess = np.zeros((3, 3, 3))
-    assert bending_blocks(1, length, unit, KB, hess)
+    hess = np.zeros((3, 3, 3, 3))
+    bending_blocks(length, unit, KB, hess)
+    hess = hess[1]
     step = 1e-6
 
     def f_of(node_out, node_in):
@@ -53,4 +54,6 @@ def test_hessian_equals_central_differences(angle_deg):
 def test_no_spring_no_blocks():
     r = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 2.0]])
     _, length, unit = _forces(r)
-    assert not bending_blocks(1, length, unit, np.zeros(3), np.zeros((3, 3, 3)))
+    hess = np.full((3, 3, 3, 3), 7.0)
+    bending_blocks(length, unit, np.zeros(3), hess)
+    assert np.all(hess[1] == 0.0)

@@ -41,9 +41,10 @@ def test_blocks_equal_central_differences(wind, atmosphere, props):
     r = np.array([[3.0, -2.0, 70.0], [11.0, 2.0, 98.0]])  # inside the gust band's taper
     v = rng.normal(0.0, 1.0, (2, 3))
     _, length, unit, w = _load(r, v, props, atmosphere, wind)
-    du, dr, dz = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3)
-    distributed_load_blocks(T, 0, r, v, unit, length, props, air_record(atmosphere, wind), w, du,
+    du, dr, dz = np.zeros((1, 3, 3)), np.zeros((1, 3, 3)), np.zeros((1, 3))
+    distributed_load_blocks(T, r, v, unit, length, props, air_record(atmosphere, wind), w, du,
                             dr, dz)
+    du, dr, dz = du[0], dr[0], dz[0]
 
     def by_r1(x):
         return _load(np.array([r[0], x]), v, props, atmosphere, wind)[0]

@@ -308,14 +308,21 @@ def air_rate_xyz(z, t, air):
 
 
 @njit(cache=True, inline="always")
+def total_shear_xyz(z, t, wind_spec, wind_table, gusts, turbulence_grid, turbulence, derivative):
+    """:func:`wind_shear_xyz` plus the turbulence's (if any) [1/s or 1/s^2]."""
+    sx, sy, sz = wind_shear_xyz(z, t, wind_spec, wind_table, gusts, derivative)
+    if turbulence.shape[0] == 0:
+        return sx, sy, sz
+    tx, ty, tz = turbulence_shear_xyz(z, t, turbulence_grid, turbulence, derivative)
+    return sx + tx, sy + ty, sz + tz
+
+
+@njit(cache=True, inline="always")
 def air_shear_xyz(z, t, air, derivative):
     """d/dz of :func:`air_wind_xyz` (``derivative`` False) or of :func:`air_rate_xyz`
-    (True) at fixed t [1/s or 1/s^2]: :func:`wind_shear_xyz` plus the turbulence's."""
-    sx, sy, sz = wind_shear_xyz(z, t, air.wind_spec, air.wind_table, air.gusts, derivative)
-    if air.turbulence.shape[0] == 0:
-        return sx, sy, sz
-    tx, ty, tz = turbulence_shear_xyz(z, t, air.turbulence_grid, air.turbulence, derivative)
-    return sx + tx, sy + ty, sz + tz
+    (True) at fixed t [1/s or 1/s^2]: :func:`total_shear_xyz` of the record's arrays."""
+    return total_shear_xyz(z, t, air.wind_spec, air.wind_table, air.gusts, air.turbulence_grid,
+                           air.turbulence, derivative)
 
 
 @njit(cache=True)

@@ -21,7 +21,7 @@ import math
 from numba import njit
 
 from tetherdyn.environment.atmosphere import air_density, air_density_and_gradient
-from tetherdyn.environment.wind import air_shear_xyz, winds_along
+from tetherdyn.environment.wind import total_shear_xyz, winds_along
 
 
 @njit(cache=True, inline="always")
@@ -67,47 +67,53 @@ def axial_forces(v, length, unit, tether, tension, force):
 
 
 @njit(cache=True, inline="always")
-def axial_blocks(j, v, length, unit, tether, tension, dq, dv):
-    """Derivative blocks of element j's pull f = T_j e_j on node j (eqs. 3.21-3.24).
+def axial_blocks(v, length, unit, tether, tension, dq, dv):
+    """Derivative blocks of every element's pull f = T_j e_j on node j (eqs. 3.21-3.24) into
+    ``dq[j]``, ``dv[j]`` (n_el, 3, 3), in one loop (a block function called per element
+    would count references to its arrays per element, a branch defeating their pruning).
 
-    ``dq`` = d f / d r_{j+1} = k e e^T + (c/L) e p^T + (T/L)(I - e e^T) (material and
+    ``dq[j]`` = d f / d r_{j+1} = k e e^T + (c/L) e p^T + (T/L)(I - e e^T) (material and
     geometric stiffness, the dashpot turning with the element; p = dv - (dv.e) e) and
-    ``dv`` = d f / d v_{j+1} = c e e^T; d f / d r_j = -dq, d f / d v_j = -dv, and node
-    j+1 feels -f. Returns False (blocks untouched) for a slack or zero-length element.
+    ``dv[j]`` = d f / d v_{j+1} = c e e^T; d f / d r_j = -dq, d f / d v_j = -dv, and node
+    j+1 feels -f. Zero blocks for a slack or zero-length element.
     """
-    l0, k, c = tether.l0, tether.k, tether.c
-    ell = length[j]
-    if ell <= 0.0 or (tether.slack and ell - l0[j] <= 0.0):
-        return False
-    e0, e1, e2 = unit[j, 0], unit[j, 1], unit[j, 2]
-    dv0 = v[j + 1, 0] - v[j, 0]
-    dv1 = v[j + 1, 1] - v[j, 1]
-    dv2 = v[j + 1, 2] - v[j, 2]
-    rate = dv0 * e0 + dv1 * e1 + dv2 * e2
-    p0, p1, p2 = dv0 - rate * e0, dv1 - rate * e1, dv2 - rate * e2
-    tl = tension[j] / ell
-    cl = c[j] / ell
-    km = k[j] - tl
-    cj = c[j]
-    dq[0, 0] = km * e0 * e0 + cl * e0 * p0 + tl
-    dq[0, 1] = km * e0 * e1 + cl * e0 * p1
-    dq[0, 2] = km * e0 * e2 + cl * e0 * p2
-    dq[1, 0] = km * e1 * e0 + cl * e1 * p0
-    dq[1, 1] = km * e1 * e1 + cl * e1 * p1 + tl
-    dq[1, 2] = km * e1 * e2 + cl * e1 * p2
-    dq[2, 0] = km * e2 * e0 + cl * e2 * p0
-    dq[2, 1] = km * e2 * e1 + cl * e2 * p1
-    dq[2, 2] = km * e2 * e2 + cl * e2 * p2 + tl
-    dv[0, 0] = cj * e0 * e0
-    dv[0, 1] = cj * e0 * e1
-    dv[0, 2] = cj * e0 * e2
-    dv[1, 0] = dv[0, 1]
-    dv[1, 1] = cj * e1 * e1
-    dv[1, 2] = cj * e1 * e2
-    dv[2, 0] = dv[0, 2]
-    dv[2, 1] = dv[1, 2]
-    dv[2, 2] = cj * e2 * e2
-    return True
+    l0, k, c, slack = tether.l0, tether.k, tether.c, tether.slack
+    for j in range(length.shape[0]):
+        ell = length[j]
+        if ell <= 0.0 or (slack and ell - l0[j] <= 0.0):
+            for a in range(3):
+                for b in range(3):
+                    dq[j, a, b] = 0.0
+                    dv[j, a, b] = 0.0
+            continue
+        e0, e1, e2 = unit[j, 0], unit[j, 1], unit[j, 2]
+        dv0 = v[j + 1, 0] - v[j, 0]
+        dv1 = v[j + 1, 1] - v[j, 1]
+        dv2 = v[j + 1, 2] - v[j, 2]
+        rate = dv0 * e0 + dv1 * e1 + dv2 * e2
+        p0, p1, p2 = dv0 - rate * e0, dv1 - rate * e1, dv2 - rate * e2
+        tl = tension[j] / ell
+        cl = c[j] / ell
+        km = k[j] - tl
+        cj = c[j]
+        dq[j, 0, 0] = km * e0 * e0 + cl * e0 * p0 + tl
+        dq[j, 0, 1] = km * e0 * e1 + cl * e0 * p1
+        dq[j, 0, 2] = km * e0 * e2 + cl * e0 * p2
+        dq[j, 1, 0] = km * e1 * e0 + cl * e1 * p0
+        dq[j, 1, 1] = km * e1 * e1 + cl * e1 * p1 + tl
+        dq[j, 1, 2] = km * e1 * e2 + cl * e1 * p2
+        dq[j, 2, 0] = km * e2 * e0 + cl * e2 * p0
+        dq[j, 2, 1] = km * e2 * e1 + cl * e2 * p1
+        dq[j, 2, 2] = km * e2 * e2 + cl * e2 * p2 + tl
+        dv[j, 0, 0] = cj * e0 * e0
+        dv[j, 0, 1] = cj * e0 * e1
+        dv[j, 0, 2] = cj * e0 * e2
+        dv[j, 1, 0] = dv[j, 0, 1]
+        dv[j, 1, 1] = cj * e1 * e1
+        dv[j, 1, 2] = cj * e1 * e2
+        dv[j, 2, 0] = dv[j, 0, 2]
+        dv[j, 2, 1] = dv[j, 1, 2]
+        dv[j, 2, 2] = cj * e2 * e2
 
 
 @njit(cache=True, inline="always")
@@ -176,53 +182,56 @@ def bending_forces(length, unit, kb, moment, force):
 
 
 @njit(cache=True, inline="always")
-def bending_blocks(i, length, unit, kb, hess):
-    """Hessian of the spring energy U_i = 1/2 k_b,i beta_i^2 at node i over the link
-    vectors d_a = r_i - r_{i-1}, d_b = r_{i+1} - r_i [N/m] (eqs. 3.26-3.37).
+def bending_blocks(length, unit, kb, hess):
+    """Hessian of the spring energy U_i = 1/2 k_b,i beta_i^2 at every inner node i over the
+    link vectors d_a = r_i - r_{i-1}, d_b = r_{i+1} - r_i [N/m] (eqs. 3.26-3.37), in one
+    loop like :func:`axial_blocks`.
 
-    Writes ``hess[0]`` = d2U/dd_a2, ``hess[1]`` = d2U/dd_a dd_b, ``hess[2]`` = d2U/dd_b2.
-    With c = cos beta, g = beta / sin beta, g' = dg/dc, c_a = dc/dd_a = (b - a c)/l_a:
+    Writes ``hess[i, 0]`` = d2U/dd_a2, ``hess[i, 1]`` = d2U/dd_a dd_b, ``hess[i, 2]`` =
+    d2U/dd_b2 (``hess`` (N+1, 3, 3, 3); rows 0 and N untouched). With c = cos beta,
+    g = beta / sin beta, g' = dg/dc, c_a = dc/dd_a = (b - a c)/l_a:
     d2U/dd_x dd_y = -k_b (g' c_x c_y^T + g d2c/dd_x dd_y). The node forces of
     :func:`bending_forces` are -dU/dr, so d f / d r = -(this mapped to the nodes
-    i-1, i, i+1). Returns False (nothing written) where k_b,i = 0.
+    i-1, i, i+1). Zero where k_b,i = 0.
     """
-    if kb[i] == 0.0:
-        return False
-    la = length[i - 1]
-    lb = length[i]
-    a0, a1, a2 = unit[i - 1, 0], unit[i - 1, 1], unit[i - 1, 2]
-    b0, b1, b2 = unit[i, 0], unit[i, 1], unit[i, 2]
-    _, _, _, s, c = _link_angle(unit, i)
-    beta = math.atan2(s, c)
-    if beta < 1e-4:
-        g = 1.0 + beta * beta / 6.0
-        gp = -(1.0 / 3.0 + 2.0 * beta * beta / 15.0)
-    else:
-        g = beta / s
-        gp = -(s - beta * c) / (s * s * s)
-    av = (a0, a1, a2)
-    bv = (b0, b1, b2)
-    k = kb[i]
-    for x in range(3):
-        cax = (bv[x] - av[x] * c) / la
-        cbx = (av[x] - bv[x] * c) / lb
-        for y in range(3):
-            cay = (bv[y] - av[y] * c) / la
-            cby = (av[y] - bv[y] * c) / lb
-            dxy = 1.0 if x == y else 0.0
-            # second derivatives of c = a.b with a = d_a/|d_a|, b = d_b/|d_b|
-            haa = -(c * (dxy - av[x] * av[y])) / (la * la) - (av[x] * cay + cax * av[y]) / la
-            hbb = -(c * (dxy - bv[x] * bv[y])) / (lb * lb) - (bv[x] * cby + cbx * bv[y]) / lb
-            pab = 0.0  # ((I - a a^T)(I - b b^T))_xy
-            for q in range(3):
-                dxq = 1.0 if x == q else 0.0
-                dqy = 1.0 if q == y else 0.0
-                pab += (dxq - av[x] * av[q]) * (dqy - bv[q] * bv[y])
-            hab = pab / (la * lb)
-            hess[0, x, y] = -k * (gp * cax * cay + g * haa)
-            hess[1, x, y] = -k * (gp * cax * cby + g * hab)
-            hess[2, x, y] = -k * (gp * cbx * cby + g * hbb)
-    return True
+    for i in range(1, length.shape[0]):
+        if kb[i] == 0.0:
+            hess[i] = 0.0
+            continue
+        la = length[i - 1]
+        lb = length[i]
+        a0, a1, a2 = unit[i - 1, 0], unit[i - 1, 1], unit[i - 1, 2]
+        b0, b1, b2 = unit[i, 0], unit[i, 1], unit[i, 2]
+        _, _, _, s, c = _link_angle(unit, i)
+        beta = math.atan2(s, c)
+        if beta < 1e-4:
+            g = 1.0 + beta * beta / 6.0
+            gp = -(1.0 / 3.0 + 2.0 * beta * beta / 15.0)
+        else:
+            g = beta / s
+            gp = -(s - beta * c) / (s * s * s)
+        av = (a0, a1, a2)
+        bv = (b0, b1, b2)
+        k = kb[i]
+        for x in range(3):
+            cax = (bv[x] - av[x] * c) / la
+            cbx = (av[x] - bv[x] * c) / lb
+            for y in range(3):
+                cay = (bv[y] - av[y] * c) / la
+                cby = (av[y] - bv[y] * c) / lb
+                dxy = 1.0 if x == y else 0.0
+                # second derivatives of c = a.b with a = d_a/|d_a|, b = d_b/|d_b|
+                haa = -(c * (dxy - av[x] * av[y])) / (la * la) - (av[x] * cay + cax * av[y]) / la
+                hbb = -(c * (dxy - bv[x] * bv[y])) / (lb * lb) - (bv[x] * cby + cbx * bv[y]) / lb
+                pab = 0.0  # ((I - a a^T)(I - b b^T))_xy
+                for q in range(3):
+                    dxq = 1.0 if x == q else 0.0
+                    dqy = 1.0 if q == y else 0.0
+                    pab += (dxq - av[x] * av[q]) * (dqy - bv[q] * bv[y])
+                hab = pab / (la * lb)
+                hess[i, 0, x, y] = -k * (gp * cax * cay + g * haa)
+                hess[i, 1, x, y] = -k * (gp * cax * cby + g * hab)
+                hess[i, 2, x, y] = -k * (gp * cbx * cby + g * hbb)
 
 
 @njit(cache=True, inline="always")
@@ -282,9 +291,11 @@ def distributed_loads(t, r, v, unit, tether, air, wind_out, added_mass, force):
 
 
 @njit(cache=True, inline="always")
-def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr, dz):
-    """Derivative blocks of element j's load F_j of :func:`distributed_loads` (half of it
-    on each end node), at the state of the last evaluation (``wind`` its midpoint winds).
+def distributed_load_blocks(t, r, v, unit, length, tether, air, wind, du, dr, dz):
+    """Derivative blocks of every element's load F_j of :func:`distributed_loads` (half of
+    it on each end node) into ``du[j]``, ``dr[j]`` (n_el, 3, 3) and ``dz[j]`` (n_el, 3), at
+    the state of the last evaluation (``wind`` its midpoint winds). One loop over the
+    elements: the records are read once, not passed per element.
 
     ``du`` = dF/du (u = w - (v_{j-1} + v_j)/2 the relative wind): kn N P + 2 kt |u_t| e e^T
     with N = |u_n| I + u_n u_n^T / |u_n|, P = I - e e^T; ``dr`` = dF/dr_{j+1} through the
@@ -296,105 +307,109 @@ def distributed_load_blocks(t, j, r, v, unit, length, tether, air, wind, du, dr,
     """
     d, grav = tether.outer_diameter, tether.gravity
     cdn, cdt = tether.drag_coefficient, tether.tangential_drag_coefficient
+    cl, buoyancy, l0 = tether.lift_coefficient, tether.buoyancy, tether.l0
     atm = air.atm
+    spec, table, gusts = air.wind_spec, air.wind_table, air.gusts
+    grid, turbulence = air.turbulence_grid, air.turbulence
     area = math.pi * d * d / 4.0
-    lj = tether.l0[j]
-    zm = 0.5 * (r[j, 2] + r[j + 1, 2])
-    rho, drho = air_density_and_gradient(zm, atm)
-    kn = 0.5 * rho * cdn * d * lj
-    kt = 0.5 * rho * cdt * math.pi * d * lj
-    kl = 0.5 * rho * tether.lift_coefficient * d * lj
-    if kn == 0.0 and kt == 0.0 and kl == 0.0:
+    for j in range(l0.shape[0]):
+        lj = l0[j]
+        zm = 0.5 * (r[j, 2] + r[j + 1, 2])
+        rho, drho = air_density_and_gradient(zm, atm)
+        kn = 0.5 * rho * cdn * d * lj
+        kt = 0.5 * rho * cdt * math.pi * d * lj
+        kl = 0.5 * rho * cl * d * lj
+        if kn == 0.0 and kt == 0.0 and kl == 0.0:
+            for a in range(3):
+                dz[j, a] = 0.0
+                for b in range(3):
+                    du[j, a, b] = 0.0
+                    dr[j, a, b] = 0.0
+            if buoyancy:
+                dz[j, 2] = drho * area * lj * grav
+            continue
+        s0, s1, s2 = total_shear_xyz(zm, t, spec, table, gusts, grid, turbulence, False)
+        u0 = wind[j, 0] - 0.5 * (v[j, 0] + v[j + 1, 0])
+        u1 = wind[j, 1] - 0.5 * (v[j, 1] + v[j + 1, 1])
+        u2 = wind[j, 2] - 0.5 * (v[j, 2] + v[j + 1, 2])
+        e0, e1, e2 = unit[j, 0], unit[j, 1], unit[j, 2]
+        ut = u0 * e0 + u1 * e1 + u2 * e2
+        n0, n1, n2 = u0 - ut * e0, u1 - ut * e1, u2 - ut * e2
+        un = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        ell = length[j]
+        inv_l = 1.0 / ell if ell > 0.0 else 0.0
+        aut = abs(ut)
+        w0, w1, w2 = (n0 / un, n1 / un, n2 / un) if un > 0.0 else (0.0, 0.0, 0.0)
+        # N = |un| I + un un^T / |un| (symmetric): n_ab
+        na00 = un + n0 * w0
+        na01 = n0 * w1
+        na02 = n0 * w2
+        na11 = un + n1 * w1
+        na12 = n1 * w2
+        na22 = un + n2 * w2
+        # dF/du = kn N P + 2 kt |ut| e e^T  (N P = |un| P + un un^T/|un|)
+        t2 = 2.0 * kt * aut
+        du[j, 0, 0] = kn * (un * (1.0 - e0 * e0) + n0 * w0) + t2 * e0 * e0
+        du[j, 0, 1] = kn * (-un * e0 * e1 + n0 * w1) + t2 * e0 * e1
+        du[j, 0, 2] = kn * (-un * e0 * e2 + n0 * w2) + t2 * e0 * e2
+        du[j, 1, 1] = kn * (un * (1.0 - e1 * e1) + n1 * w1) + t2 * e1 * e1
+        du[j, 1, 2] = kn * (-un * e1 * e2 + n1 * w2) + t2 * e1 * e2
+        du[j, 2, 2] = kn * (un * (1.0 - e2 * e2) + n2 * w2) + t2 * e2 * e2
+        du[j, 1, 0] = du[j, 0, 1]
+        du[j, 2, 0] = du[j, 0, 2]
+        du[j, 2, 1] = du[j, 1, 2]
+        # dF/de = -kn N (e u^T + ut I) + kt (|ut| ut I + 2 |ut| e u^T)
+        ne0 = na00 * e0 + na01 * e1 + na02 * e2  # N e
+        ne1 = na01 * e0 + na11 * e1 + na12 * e2
+        ne2 = na02 * e0 + na12 * e1 + na22 * e2
+        a1 = kt * aut * ut
+        dr[j, 0, 0] = -kn * (ne0 * u0 + ut * na00) + a1 + t2 * e0 * u0
+        dr[j, 0, 1] = -kn * (ne0 * u1 + ut * na01) + t2 * e0 * u1
+        dr[j, 0, 2] = -kn * (ne0 * u2 + ut * na02) + t2 * e0 * u2
+        dr[j, 1, 0] = -kn * (ne1 * u0 + ut * na01) + t2 * e1 * u0
+        dr[j, 1, 1] = -kn * (ne1 * u1 + ut * na11) + a1 + t2 * e1 * u1
+        dr[j, 1, 2] = -kn * (ne1 * u2 + ut * na12) + t2 * e1 * u2
+        dr[j, 2, 0] = -kn * (ne2 * u0 + ut * na02) + t2 * e2 * u0
+        dr[j, 2, 1] = -kn * (ne2 * u1 + ut * na12) + t2 * e2 * u1
+        dr[j, 2, 2] = -kn * (ne2 * u2 + ut * na22) + a1 + t2 * e2 * u2
+        fd0 = kn * un * n0 + kt * aut * ut * e0  # the load without weight and buoyancy
+        fd1 = kn * un * n1 + kt * aut * ut * e1
+        fd2 = kn * un * n2 + kt * aut * ut * e2
+        if kl != 0.0:  # lift kl |u_n| x, x = e x u
+            x0, x1, x2 = e1 * u2 - e2 * u1, e2 * u0 - e0 * u2, e0 * u1 - e1 * u0
+            ku = kl * un
+            fd0 += ku * x0
+            fd1 += ku * x1
+            fd2 += ku * x2
+            du[j, 0, 0] += kl * x0 * w0
+            du[j, 0, 1] += kl * x0 * w1 - ku * e2
+            du[j, 0, 2] += kl * x0 * w2 + ku * e1
+            du[j, 1, 0] += kl * x1 * w0 + ku * e2
+            du[j, 1, 1] += kl * x1 * w1
+            du[j, 1, 2] += kl * x1 * w2 - ku * e0
+            du[j, 2, 0] += kl * x2 * w0 - ku * e1
+            du[j, 2, 1] += kl * x2 * w1 + ku * e0
+            du[j, 2, 2] += kl * x2 * w2
+            kx = -kl * ut
+            dr[j, 0, 0] += kx * x0 * w0
+            dr[j, 0, 1] += kx * x0 * w1 + ku * u2
+            dr[j, 0, 2] += kx * x0 * w2 - ku * u1
+            dr[j, 1, 0] += kx * x1 * w0 - ku * u2
+            dr[j, 1, 1] += kx * x1 * w1
+            dr[j, 1, 2] += kx * x1 * w2 + ku * u0
+            dr[j, 2, 0] += kx * x2 * w0 + ku * u1
+            dr[j, 2, 1] += kx * x2 * w1 - ku * u0
+            dr[j, 2, 2] += kx * x2 * w2
+        # times P / L: derivative with respect to r_{j+1} (minus for r_j)
         for a in range(3):
-            dz[a] = 0.0
-            for b in range(3):
-                du[a, b] = 0.0
-                dr[a, b] = 0.0
-        if tether.buoyancy:
-            dz[2] = drho * area * lj * grav
-        return
-    s0, s1, s2 = air_shear_xyz(zm, t, air, False)
-    u0 = wind[j, 0] - 0.5 * (v[j, 0] + v[j + 1, 0])
-    u1 = wind[j, 1] - 0.5 * (v[j, 1] + v[j + 1, 1])
-    u2 = wind[j, 2] - 0.5 * (v[j, 2] + v[j + 1, 2])
-    e0, e1, e2 = unit[j, 0], unit[j, 1], unit[j, 2]
-    ut = u0 * e0 + u1 * e1 + u2 * e2
-    n0, n1, n2 = u0 - ut * e0, u1 - ut * e1, u2 - ut * e2
-    un = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
-    ell = length[j]
-    inv_l = 1.0 / ell if ell > 0.0 else 0.0
-    aut = abs(ut)
-    w0, w1, w2 = (n0 / un, n1 / un, n2 / un) if un > 0.0 else (0.0, 0.0, 0.0)
-    # N = |un| I + un un^T / |un| (symmetric): n_ab
-    na00 = un + n0 * w0
-    na01 = n0 * w1
-    na02 = n0 * w2
-    na11 = un + n1 * w1
-    na12 = n1 * w2
-    na22 = un + n2 * w2
-    # dF/du = kn N P + 2 kt |ut| e e^T  (N P = |un| P + un un^T/|un|)
-    t2 = 2.0 * kt * aut
-    du[0, 0] = kn * (un * (1.0 - e0 * e0) + n0 * w0) + t2 * e0 * e0
-    du[0, 1] = kn * (-un * e0 * e1 + n0 * w1) + t2 * e0 * e1
-    du[0, 2] = kn * (-un * e0 * e2 + n0 * w2) + t2 * e0 * e2
-    du[1, 1] = kn * (un * (1.0 - e1 * e1) + n1 * w1) + t2 * e1 * e1
-    du[1, 2] = kn * (-un * e1 * e2 + n1 * w2) + t2 * e1 * e2
-    du[2, 2] = kn * (un * (1.0 - e2 * e2) + n2 * w2) + t2 * e2 * e2
-    du[1, 0] = du[0, 1]
-    du[2, 0] = du[0, 2]
-    du[2, 1] = du[1, 2]
-    # dF/de = -kn N (e u^T + ut I) + kt (|ut| ut I + 2 |ut| e u^T)
-    ne0 = na00 * e0 + na01 * e1 + na02 * e2  # N e
-    ne1 = na01 * e0 + na11 * e1 + na12 * e2
-    ne2 = na02 * e0 + na12 * e1 + na22 * e2
-    a1 = kt * aut * ut
-    dr[0, 0] = -kn * (ne0 * u0 + ut * na00) + a1 + t2 * e0 * u0
-    dr[0, 1] = -kn * (ne0 * u1 + ut * na01) + t2 * e0 * u1
-    dr[0, 2] = -kn * (ne0 * u2 + ut * na02) + t2 * e0 * u2
-    dr[1, 0] = -kn * (ne1 * u0 + ut * na01) + t2 * e1 * u0
-    dr[1, 1] = -kn * (ne1 * u1 + ut * na11) + a1 + t2 * e1 * u1
-    dr[1, 2] = -kn * (ne1 * u2 + ut * na12) + t2 * e1 * u2
-    dr[2, 0] = -kn * (ne2 * u0 + ut * na02) + t2 * e2 * u0
-    dr[2, 1] = -kn * (ne2 * u1 + ut * na12) + t2 * e2 * u1
-    dr[2, 2] = -kn * (ne2 * u2 + ut * na22) + a1 + t2 * e2 * u2
-    fd0 = kn * un * n0 + kt * aut * ut * e0  # the load without weight and buoyancy
-    fd1 = kn * un * n1 + kt * aut * ut * e1
-    fd2 = kn * un * n2 + kt * aut * ut * e2
-    if kl != 0.0:  # lift kl |u_n| x, x = e x u
-        x0, x1, x2 = e1 * u2 - e2 * u1, e2 * u0 - e0 * u2, e0 * u1 - e1 * u0
-        ku = kl * un
-        fd0 += ku * x0
-        fd1 += ku * x1
-        fd2 += ku * x2
-        du[0, 0] += kl * x0 * w0
-        du[0, 1] += kl * x0 * w1 - ku * e2
-        du[0, 2] += kl * x0 * w2 + ku * e1
-        du[1, 0] += kl * x1 * w0 + ku * e2
-        du[1, 1] += kl * x1 * w1
-        du[1, 2] += kl * x1 * w2 - ku * e0
-        du[2, 0] += kl * x2 * w0 - ku * e1
-        du[2, 1] += kl * x2 * w1 + ku * e0
-        du[2, 2] += kl * x2 * w2
-        kx = -kl * ut
-        dr[0, 0] += kx * x0 * w0
-        dr[0, 1] += kx * x0 * w1 + ku * u2
-        dr[0, 2] += kx * x0 * w2 - ku * u1
-        dr[1, 0] += kx * x1 * w0 - ku * u2
-        dr[1, 1] += kx * x1 * w1
-        dr[1, 2] += kx * x1 * w2 + ku * u0
-        dr[2, 0] += kx * x2 * w0 + ku * u1
-        dr[2, 1] += kx * x2 * w1 - ku * u0
-        dr[2, 2] += kx * x2 * w2
-    # times P / L: derivative with respect to r_{j+1} (minus for r_j)
-    for a in range(3):
-        ge = (dr[a, 0] * e0 + dr[a, 1] * e1 + dr[a, 2] * e2) * inv_l
-        dr[a, 0] = dr[a, 0] * inv_l - ge * e0
-        dr[a, 1] = dr[a, 1] * inv_l - ge * e1
-        dr[a, 2] = dr[a, 2] * inv_l - ge * e2
-    # midpoint altitude: density gradient (drag and buoyancy) and wind shear
-    ratio = drho / rho if rho > 0.0 else 0.0
-    dz[0] = fd0 * ratio + du[0, 0] * s0 + du[0, 1] * s1 + du[0, 2] * s2
-    dz[1] = fd1 * ratio + du[1, 0] * s0 + du[1, 1] * s1 + du[1, 2] * s2
-    dz[2] = fd2 * ratio + du[2, 0] * s0 + du[2, 1] * s1 + du[2, 2] * s2
-    if tether.buoyancy:
-        dz[2] += drho * area * lj * grav
+            ge = (dr[j, a, 0] * e0 + dr[j, a, 1] * e1 + dr[j, a, 2] * e2) * inv_l
+            dr[j, a, 0] = dr[j, a, 0] * inv_l - ge * e0
+            dr[j, a, 1] = dr[j, a, 1] * inv_l - ge * e1
+            dr[j, a, 2] = dr[j, a, 2] * inv_l - ge * e2
+        # midpoint altitude: density gradient (drag and buoyancy) and wind shear
+        ratio = drho / rho if rho > 0.0 else 0.0
+        dz[j, 0] = fd0 * ratio + du[j, 0, 0] * s0 + du[j, 0, 1] * s1 + du[j, 0, 2] * s2
+        dz[j, 1] = fd1 * ratio + du[j, 1, 0] * s0 + du[j, 1, 1] * s1 + du[j, 1, 2] * s2
+        dz[j, 2] = fd2 * ratio + du[j, 2, 0] * s0 + du[j, 2, 1] * s1 + du[j, 2, 2] * s2
+        if buoyancy:
+            dz[j, 2] += drho * area * lj * grav
