@@ -76,3 +76,25 @@ def test_a_phase_with_a_bar_of_its_own_has_no_heartbeat(monkeypatch, capsys):
     assert silent.count("silent part: still working") >= 2
     assert barred.count("\n") == 1 and "[2] runs" in barred
     assert "report: still working" in after
+
+
+def test_closing_the_bar_does_not_wait_on_a_write_lock_left_held():
+    """A Ctrl-C that lands inside tqdm's write lock (two Python-level acquires) leaves it held by
+    the thread that drew the bar; the ticker then waits on it for ever, and close() must not
+    join it for ever (this hung `run` after SIGINT in CI). The drawing thread is played by
+    ``owner`` so that a hang fails the test instead of the suite."""
+    import threading  # noqa: PLC0415
+
+    bar = progress.RunProgress(enabled=True, label="case")
+
+    def owner():
+        bar.start(10.0)
+        bar.bar._lock.acquire()  # what the interrupted acquire leaves behind
+        time.sleep(2 * progress.BAR_INTERVAL)  # the ticker is now blocked on the lock
+        bar.close()
+
+    thread = threading.Thread(target=owner, daemon=True)
+    thread.start()
+    thread.join(timeout=30)
+    assert not thread.is_alive(), "close() waits for ever on the ticker"
+    assert bar.bar is None

@@ -84,7 +84,9 @@ class RunProgress:
     def close(self) -> None:
         self._stop.set()
         if self._ticker is not None:
-            self._ticker.join()
+            # bounded: a Ctrl-C that lands inside tqdm's write lock (acquired in Python, two
+            # locks in turn) leaves it held by this thread, and the ticker waits on it forever
+            self._ticker.join(timeout=2 * BAR_INTERVAL)
             self._ticker = None
         if self.bar is not None:
             self.bar.close()

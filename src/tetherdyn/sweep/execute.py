@@ -184,8 +184,12 @@ class Progress:
     def close(self) -> None:
         self._stop.set()
         if self._clock is not None:
-            self._clock.join()
-            self._clock = None
+            # bounded, as in cli.progress.RunProgress.close: after a Ctrl-C inside tqdm's
+            # write lock the clock may wait on it for ever (holding our lock): leave both
+            self._clock.join(timeout=2 * TICK)
+            stuck, self._clock = self._clock.is_alive(), None
+            if stuck:
+                return
         with self._lock:
             if self.bar is not None:
                 self.bar.close()
