@@ -40,3 +40,30 @@ def test_updates_from_several_threads_are_all_counted():
         w.join()
     bar.close()
     assert bar.count == 2000
+
+
+def test_closing_does_not_wait_on_a_bar_lock_left_held(monkeypatch):
+    """On a terminal the clock redraws a tqdm bar; a Ctrl-C inside tqdm's write lock leaves it
+    held by the reporting thread, and close() must not wait for the clock for ever. That thread
+    is played by ``owner`` so that a hang fails the test instead of the suite."""
+    import io  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr(sys, "stderr", Terminal())
+    monkeypatch.setattr(execute, "TICK", 0.05)
+    progress = execute.Progress(10, enabled=True, label="runs")
+    assert progress.bar is not None
+
+    def owner():
+        progress.bar._lock.acquire()  # what the interrupted acquire leaves behind
+        time.sleep(0.3)  # the clock is now blocked on it
+        progress.close()
+
+    thread = threading.Thread(target=owner, daemon=True)
+    thread.start()
+    thread.join(timeout=30)
+    assert not thread.is_alive(), "close() waits for ever on the clock"
